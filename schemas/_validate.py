@@ -13,28 +13,6 @@ from skelcsp.schemas._yaml import Located, load_yaml
 M = TypeVar("M", bound=BaseModel)
 
 
-def _model_at(model: type[BaseModel], loc: tuple) -> type[BaseModel] | None:
-    """The pydantic model that owns the field at ``loc`` (for 'did you mean')."""
-    current: Any = model
-    for part in loc:
-        if not (isinstance(current, type) and issubclass(current, BaseModel)):
-            return None
-        if isinstance(part, str) and part in current.model_fields:
-            current = _inner_model(current.model_fields[part].annotation)
-        elif isinstance(part, (int, str)):
-            # A dict or list item: the model is the container's value type.
-            return None
-    return current if isinstance(current, type) and issubclass(current, BaseModel) else None
-
-
-def _inner_model(annotation: Any) -> Any:
-    for arg in getattr(annotation, "__args__", ()) or ():
-        found = _inner_model(arg)
-        if isinstance(found, type) and issubclass(found, BaseModel):
-            return found
-    return annotation
-
-
 def _owner(model: type[BaseModel], data: Any, loc: tuple) -> type[BaseModel] | None:
     """Walk ``loc`` through models and the dict/list annotations between them."""
     current: Any = model

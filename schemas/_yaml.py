@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import re
+
 import yaml
 
 from skelcsp.errors import InputError, Problem
@@ -55,13 +57,23 @@ class _UniqueKeyLoader(yaml.SafeLoader):
     pass
 
 
+# YAML 1.1 reads `on`, `off`, `yes`, `no` as booleans, so `on: table01` would become
+# `True: table01`. Keep YAML 1.2's booleans only (true/false).
+_UniqueKeyLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
+
+
 def _walk(node: yaml.Node, loc: Loc, marks: dict, loader: yaml.SafeLoader, file: str, problems: list):
     marks[loc] = (node.start_mark.line + 1, node.start_mark.column + 1)
     if isinstance(node, yaml.MappingNode):
         out = {}
         for key_node, value_node in node.value:
             key = loader.construct_object(key_node, deep=True)
-            if not isinstance(key, (str, int, float, bool)) or isinstance(key, bool):
+            if not isinstance(key, (str, int, float)) or isinstance(key, bool):
                 key = str(key)
             if key in out:
                 problems.append(

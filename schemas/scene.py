@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 __all__ = ["Scene", "RobotInScene", "HandInScene", "Plane", "Body", "Sampling", "SAMPLING_PRESETS"]
 
@@ -160,6 +160,8 @@ class Scene(_Strict):
     objects: dict[str, Body] = Field(default_factory=dict, description="Movable objects")
     obstacles: dict[str, Body] = Field(default_factory=dict, description="Fixed obstacles")
     sampling: Sampling = Field(default_factory=Sampling)
+    # Where the scene was read from, for error messages with line numbers.
+    _source: object = PrivateAttr(None)
 
     # -- derived geometry, shared by compiler and backends ----------------------------
     def body_center(self, name: str) -> tuple[float, float, float]:

@@ -1,0 +1,380 @@
+"""Skeleton -> CSP: a symbolic run of the skeleton over the state.
+
+Walking the skeleton action by action, state preconditions are matched against the
+current state (binding extra variables such as ``objLoc``), pose and path preconditions
+become constraint specs (Table 6), and effects update the state. Pose references are
+variables unless they name an initial pose (Table 5). Domains come from the catalogue's
+``samples`` entries (equations 1-4); the solver's priorities from action order and the
+dependency of each variable's sampling constraint on other variables (Figure 8).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from skelcsp.backends.protocol import TUCK
+from skelcsp.errors import InputError, Problem, did_you_mean
+from skelcsp.geometry import Pose
+from skelcsp.compiler._sampling import PoseCandidate, sample
+from skelcsp.schemas.domain import POSE_TYPES, Atom
+from skelcsp.schemas.load import LoadedDomain
+from skelcsp.schemas.robot import RobotDescription
+from skelcsp.schemas.scene import Scene
+from skelcsp.schemas.skeleton import Skeleton, Step
+
+__all__ = ["Variable", "ConstraintSpec", "WorldSpec", "CSPModel", "build_model"]
+
+
+@dataclass
+class Variable:
+    """A pose reference the solver must bind."""
+
+    name: str
+    type: str
+    first_step: int
+    domain: list[PoseCandidate] = field(default_factory=list)
+    sampler: str = ""
+    defined_by: int | None = None   # index of the constraint that samples it
+    group: int = 0                  # ordering group (action order, `orders_with`)
+    depth: int = 0                  # intra-action dependency depth
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """Where each movable object is (pose references) and what each hand holds."""
+
+    objects: tuple[tuple[str, str], ...]          # (object, pose ref)
+    held: tuple[tuple[str, str, str], ...]        # (hand, object, grasp pose ref)
+
+
+@dataclass
+class ConstraintSpec:
+    """One pose or path precondition of one skeleton step."""
+
+    predicate: str
+    kind: str
+    cost: str
+    hook: str
+    step: int
+    step_text: str
+    args: dict[str, tuple[str, str]]   # catalogue arg -> ("task", name) | ("ref", pose ref)
+    world: WorldSpec
+    own: tuple[str, ...] = ()          # variables among its arguments
+    scope: tuple[str, ...] = ()        # own + anchors + world references (what it reads)
+
+    @property
+    def label(self) -> str:
+        refs = [v for k, v in self.args.values() if k == "ref"]
+        return f"{self.predicate}({', '.join(refs)}) [step {self.step + 1}]"
+
+
+@dataclass
+class CSPModel:
+    """Everything the solver and the constraint layer need, before any backend exists."""
+
+    variables: dict[str, Variable]
+    constants: dict[str, Pose | str]      # initial pose reference -> pose (TUCK for hands)
+    constant_types: dict[str, str]
+    constraints: list[ConstraintSpec]
+    steps: tuple[Step, ...]
+    robots: dict[str, RobotDescription]
+
+    def priority(self) -> dict[str, tuple[int, int]]:
+        return {n: (v.group, v.depth) for n, v in self.variables.items()}
+
+    def action_index(self) -> dict[str, int]:
+        return {n: v.first_step for n, v in self.variables.items()}
+
+    def static_order(self) -> list[str]:
+        """The paper's order with MRV on the sampled (not yet pruned) domain sizes."""
+        names = list(self.variables)
+        return sorted(names, key=lambda n: (self.variables[n].group, self.variables[n].depth,
+                                            len(self.variables[n].domain), names.index(n)))
+
+
+class _Names:
+    """Case-insensitive lookup: Fast Downward lowercases every name."""
+
+    def __init__(self):
+        self.canonical: dict[str, str] = {}
+
+    def add(self, name: str) -> str:
+        return self.canonical.setdefault(name.lower(), name)
+
+    def get(self, name: str) -> str | None:
+        return self.canonical.get(name.lower())
+
+
+def build_model(loaded: LoadedDomain, scene: Scene, skeleton: Skeleton,
+                robots: dict[str, RobotDescription]) -> CSPModel:
+    """Compile; raises :class:`InputError` with every problem found in the skeleton."""
+    return _Builder(loaded, scene, skeleton, robots).run()
+
+
+class _Builder:
+    def __init__(self, loaded, scene, skeleton, robots):
+        self.loaded, self.scene, self.skeleton, self.robots = loaded, scene, skeleton, robots
+        self.catalogue = loaded.catalogue.predicates
+        self.problems: list[Problem] = []
+        self.task_names: dict[str, _Names] = {t: _Names() for t in ("robot", "hand", "object", "plane")}
+        for r in scene.robots:
+            self.task_names["robot"].add(r)
+        for desc in robots.values():
+            for h in desc.hands:
+                self.task_names["hand"].add(h)
+        for o in scene.objects:
+            self.task_names["object"].add(o)
+        for p in scene.planes:
+            self.task_names["plane"].add(p)
+        self.refs = _Names()
+        self.ref_types: dict[str, str] = {}
+        self.constants: dict[str, Pose | str] = {}
+        self.variables: dict[str, Variable] = {}
+        self.constraints: list[ConstraintSpec] = []
+        self.state: set[Atom] = set()
+        self._initial_state()
+
+    # -- initial state ------------------------------------------------------------------
+    def _initial_state(self):
+        for rname, robot in self.scene.robots.items():
+            ref = self._const(robot.pose_ref, "base_pose", Pose.from_xy_yaw(*robot.base))
+            self.state.add(Atom("robotAt", (rname, ref)))
+            for hand in self.robots[rname].hands:
+                in_scene = robot.hands.get(hand)
+                href = self._const(in_scene.pose_ref if in_scene else "Hinit", "hand_pose", TUCK)
+                self.state |= {Atom("hasHand", (rname, hand)), Atom("handAt", (hand, href)),
+                               Atom("empty", (hand,))}
+        for oname, body in self.scene.objects.items():
+            pose = Pose.from_xy_yaw(*self.scene.body_center(oname)[:2], body.yaw, z=self.scene.body_center(oname)[2])
+            ref = self._const(self.scene.object_pose_ref(oname), "object_pose", pose)
+            self.state.add(Atom("objectAt", (oname, ref)))
+
+    def _const(self, ref: str, type_: str, value) -> str:
+        name = self.refs.add(ref)
+        self.ref_types[name] = type_
+        self.constants[name] = value
+        return name
+
+    # -- the run ----------------------------------------------------------------------------
+    def run(self) -> CSPModel:
+        for i, step in enumerate(self.skeleton.steps):
+            self._step(i, step)
+        if not self.problems:
+            self._sample_domains()
+        if self.problems:
+            raise InputError(self.problems)
+        self._rank()
+        return CSPModel(self.variables, self.constants, {r: self.ref_types[r] for r in self.constants},
+                        self.constraints, self.skeleton.steps, self.robots)
+
+    def _step(self, i: int, step: Step):
+        actions = self.loaded.domain.actions
+        by_lower = {a.lower(): a for a in actions}
+        aname = by_lower.get(step.action.lower())
+        field = f"step {i + 1}"
+        if aname is None:
+            self.problems.append(step.problem(field, f"unknown action {step.action!r}", did_you_mean(step.action, actions)))
+            return
+        schema = actions[aname]
+        params = list(schema.parameters.items())
+        if len(step.args) != len(params):
+            self.problems.append(step.problem(
+                field, f"{aname} takes {len(params)} arguments ({', '.join(p for p, _ in params)}), got {len(step.args)}"))
+            return
+        binding: dict[str, str] = {}
+        ok = True
+        for (pname, ptype), arg in zip(params, step.args):
+            value = self._bind_arg(i, step, field, aname, pname, ptype, arg)
+            ok &= value is not None
+            binding[pname] = value
+        if not ok:
+            return
+        types = self.loaded.variable_types[aname]
+        if not self._match_state(step, field, schema, binding, types):
+            return
+        for pre in schema.preconditions:
+            spec = self.catalogue[pre.atom.predicate]
+            if spec.kind == "state":
+                continue
+            world_state = set(self.state)
+            for d in pre.during_atoms:
+                (world_state.discard if d.negated else world_state.add)(Atom(d.predicate, d.ground(binding).args))
+            self.constraints.append(self._constraint(i, step, pre.atom, binding, world_state))
+        for eff in schema.effect_atoms:
+            if eff.negated:
+                self.state.discard(Atom(eff.predicate, eff.ground(binding).args))
+        for eff in schema.effect_atoms:
+            if not eff.negated:
+                self.state.add(Atom(eff.predicate, eff.ground(binding).args))
+
+    def _bind_arg(self, i, step, field, aname, pname, ptype, arg) -> str | None:
+        if ptype in POSE_TYPES:
+            name = self.refs.add(arg)
+            known = self.ref_types.get(name)
+            if known is not None and known != ptype:
+                self.problems.append(step.problem(
+                    field, f"pose reference {arg!r} is a {known} here used as {aname}'s {pname} ({ptype})",
+                    "use a different name for each pose"))
+                return None
+            if known is None:
+                self.ref_types[name] = ptype
+                self.variables[name] = Variable(name, ptype, i)
+            return name
+        name = self.task_names[ptype].get(arg)
+        if name is None:
+            pool = self.task_names[ptype].canonical.values()
+            self.problems.append(step.problem(
+                field, f"{aname}'s {pname} must be a {ptype} of the scene; there is no {ptype} {arg!r}",
+                did_you_mean(arg, pool)))
+            return None
+        return name
+
+    def _match_state(self, step, field, schema, binding, types) -> bool:
+        """Bind extra variables by matching state preconditions; report any that fail."""
+        ok = True
+        for pre in schema.preconditions:
+            atom = pre.atom
+            if self.catalogue[atom.predicate].kind != "state":
+                continue
+            pattern = [binding.get(a) for a in atom.args]
+            matches = [s for s in sorted(self.state, key=str) if s.predicate == atom.predicate
+                       and all(p is None or p == v for p, v in zip(pattern, s.args))]
+            if not matches:
+                shown = atom.ground({k: v for k, v in binding.items() if v})
+                related = sorted(str(s) for s in self.state if s.predicate == atom.predicate)
+                self.problems.append(step.problem(
+                    field, f"precondition {shown} of {step.action} does not hold here",
+                    f"the state has {', '.join(related)}" if related else f"nothing is {atom.predicate} now"))
+                ok = False
+                continue
+            if len(matches) > 1 and any(p is None for p in pattern):
+                self.problems.append(step.problem(
+                    field, f"precondition {atom} is ambiguous: {', '.join(map(str, matches))}"))
+                ok = False
+                continue
+            for a, v in zip(atom.args, matches[0].args):
+                binding.setdefault(a, v)
+        return ok
+
+    def _constraint(self, i, step, atom: Atom, binding, world_state) -> ConstraintSpec:
+        spec = self.catalogue[atom.predicate]
+        args = {}
+        for (pname, ptype), a in zip(spec.args.items(), atom.args):
+            value = binding[a]
+            args[pname] = ("ref", value) if ptype in POSE_TYPES else ("task", value)
+        reads = spec.world
+        objects = tuple(sorted((s.args[0], s.args[1]) for s in world_state if s.predicate == "objectAt")) \
+            if "objects" in reads else ()
+        held = tuple(sorted((s.args[1], s.args[0], s.args[2]) for s in world_state if s.predicate == "graspedBy")) \
+            if "held" in reads else ()
+        return ConstraintSpec(atom.predicate, spec.kind, spec.cost, spec.hook, i, str(step), args,
+                              WorldSpec(objects, held))
+
+    # -- domains --------------------------------------------------------------------------
+    def _sample_domains(self):
+        for ci, c in enumerate(self.constraints):
+            samples = self.catalogue[c.predicate].samples
+            if samples is None:
+                continue
+            ref = c.args[samples.arg][1]
+            var = self.variables.get(ref)
+            if var is None or var.defined_by is not None:
+                continue
+            var.defined_by, var.sampler = ci, samples.sampler
+            kind, around = c.args[samples.around]
+            anchor = anchor_pose = plane = body = None
+            plane_name = ""
+            if kind == "ref":
+                anchor = around
+                anchor_pose = self.constants.get(around)
+            else:
+                plane_name = around
+                plane = self.scene.planes[around]
+            obj = next((v for k, (t, v) in c.args.items() if t == "task" and self.catalogue[c.predicate].args[k] == "object"), None)
+            if obj is not None:
+                body = self.scene.objects[obj]
+                if anchor_pose is None and samples.sampler == "placement":
+                    anchor_pose = self._initial_object_pose(obj)
+            target = obj if samples.sampler == "base_reach" else plane_name or (obj or "")
+            if samples.sampler in ("base_reach", "base_place") and anchor is not None and anchor not in self.constants:
+                self.problems.append(self._unsupported(c, f"base poses are sampled around a fixed object; {anchor} is itself a variable"))
+                continue
+            var.domain = sample(samples.sampler, self.scene.sampling, anchor=None if samples.sampler.startswith("base") else anchor,
+                                anchor_pose=anchor_pose if samples.sampler != "base_place" else None,
+                                plane=plane, plane_name=plane_name, body=body, target=target)
+        for var in self.variables.values():
+            if var.defined_by is None:
+                users = sorted({c.predicate for c in self.constraints if var.name in [v for k, v in c.args.values() if k == "ref"]})
+                step = self.skeleton.steps[var.first_step]
+                self.problems.append(step.problem(
+                    f"step {var.first_step + 1}",
+                    f"pose reference {var.name!r} is not an initial pose and no precondition samples it "
+                    f"(used by {', '.join(users) or 'nothing'})",
+                    "check its spelling" + (f"; {did_you_mean(var.name, [r for r in self.refs.canonical.values() if r != var.name])}")))
+            elif not var.domain:
+                step = self.skeleton.steps[var.first_step]
+                self.problems.append(step.problem(f"step {var.first_step + 1}",
+                                                  f"sampling gave {var.name!r} an empty domain",
+                                                  "check the plane size against the placement padding"))
+        # Scopes: own variables, the anchors they are relative to, and world references.
+        for c in self.constraints:
+            own = [v for k, v in c.args.values() if k == "ref" and v in self.variables]
+            reads = list(own)
+            for v in own:
+                reads += self._anchors(v)
+            for _, ref in c.world.objects:
+                if ref in self.variables:
+                    reads.append(ref)
+            for _, _, g in c.world.held:
+                if g in self.variables:
+                    reads.append(g)
+                else:
+                    self.problems.append(self._unsupported(c, f"the grasp {g!r} of a held object must be a sampled hand pose"))
+            c.own = tuple(dict.fromkeys(own))
+            c.scope = tuple(dict.fromkeys(reads))
+
+    def _anchors(self, var: str) -> list[str]:
+        out = []
+        for cand in self.variables[var].domain[:1]:
+            if cand.anchor and cand.anchor in self.variables:
+                out += [cand.anchor] + self._anchors(cand.anchor)
+        return out
+
+    def _initial_object_pose(self, obj: str) -> Pose:
+        return self.constants[self.refs.get(self.scene.object_pose_ref(obj))]
+
+    def _unsupported(self, c: ConstraintSpec, message: str) -> Problem:
+        return self.skeleton.steps[c.step].problem(f"step {c.step + 1}", f"{c.predicate}: {message}")
+
+    # -- ordering -------------------------------------------------------------------------
+    def _rank(self):
+        """Group = action (merged forward by `orders_with: next`); depth = how many
+        same-group variables the sampling constraint of a variable waits for."""
+        steps = self.skeleton.steps
+        actions = self.loaded.domain.actions
+        by_lower = {a.lower(): a for a in actions}
+        group_of = [0] * len(steps)
+        g = 0
+        pending = []
+        for i, step in enumerate(steps):
+            pending.append(i)
+            if actions[by_lower[step.action.lower()]].orders_with != "next" or i == len(steps) - 1:
+                for j in pending:
+                    group_of[j] = g
+                pending, g = [], g + 1
+        for var in self.variables.values():
+            var.group = group_of[var.first_step]
+        memo: dict[str, int] = {}
+
+        def depth(name: str, seen=()) -> int:
+            if name in memo:
+                return memo[name]
+            var = self.variables[name]
+            c = self.constraints[var.defined_by]
+            deps = [v for v in c.scope if v != name and v not in seen
+                    and self.variables[v].group == var.group]
+            memo[name] = 0 if not deps else 1 + max(depth(d, seen + (name,)) for d in deps)
+            return memo[name]
+
+        for name in self.variables:
+            self.variables[name].depth = depth(name)

@@ -1,0 +1,138 @@
+"""Task plan skeletons: a YAML list of ground actions, or Fast Downward's plan text.
+
+Plan text is what ``sas_plan`` holds: one ``(action arg ...)`` a line, ``;`` comments.
+YAML takes a list (optionally under ``skeleton:``) whose items are ``"(action arg ...)"``,
+``"Action(arg, ...)"`` or ``{action: Action, args: [arg, ...]}``. Names are matched to the
+domain and scene case-insensitively, since Fast Downward lowercases them.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from skelcsp.errors import InputError, Problem
+from skelcsp.schemas._yaml import load_yaml
+
+__all__ = ["Step", "Skeleton", "load_skeleton", "parse_plan_text"]
+
+
+@dataclass(frozen=True)
+class Step:
+    """One ground action of a skeleton, with where it was written."""
+
+    action: str
+    args: tuple[str, ...]
+    file: str
+    line: int | None
+    column: int | None = None
+
+    def __str__(self) -> str:
+        return f"({self.action} {' '.join(self.args)})"
+
+    def problem(self, field: str, message: str, hint: str = "") -> Problem:
+        return Problem(self.file, self.line, self.column, field, message, hint)
+
+
+@dataclass(frozen=True)
+class Skeleton:
+    steps: tuple[Step, ...]
+    file: str
+
+
+_PAREN = re.compile(r"^\(\s*([^()\s]+)((?:\s+[^()\s]+)*)\s*\)$")
+_CALL = re.compile(r"^([A-Za-z_][\w-]*)\s*\(\s*(.*?)\s*\)$")
+_NAME = re.compile(r"^[A-Za-z_][\w.-]*$")
+
+
+def _parse_step(text: str, file: str, line: int | None, column: int | None, field: str) -> Step:
+    text = text.strip()
+    m = _PAREN.match(text)
+    if m:
+        action, args = m.group(1), tuple(m.group(2).split())
+    else:
+        m = _CALL.match(text)
+        if not m:
+            raise InputError([Problem(file, line, column, field,
+                                      f"cannot read action {text!r}",
+                                      "write '(action arg ...)' or 'Action(arg, ...)'")])
+        action = m.group(1)
+        args = tuple(a.strip() for a in m.group(2).split(",")) if m.group(2).strip() else ()
+    bad = [a for a in (action, *args) if not _NAME.match(a)]
+    if bad:
+        raise InputError([Problem(file, line, column, field, f"bad name {bad[0]!r} in {text!r}")])
+    return Step(action, args, file, line, column)
+
+
+def parse_plan_text(text: str, file: str = "<plan>") -> Skeleton:
+    """Fast Downward plan text: ``(a b c)`` per line, ``;`` starts a comment."""
+    steps, problems = [], []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        body = raw.split(";", 1)[0].strip()
+        if not body:
+            continue
+        try:
+            steps.append(_parse_step(body, file, number, raw.index(body[0]) + 1, f"step {len(steps) + 1}"))
+        except InputError as exc:
+            problems += exc.problems
+    if problems:
+        raise InputError(problems)
+    if not steps:
+        raise InputError([Problem(file, None, None, "", "the skeleton has no actions")])
+    return Skeleton(tuple(steps), file)
+
+
+def load_skeleton(path: str | Path, text: str | None = None) -> Skeleton:
+    """Read a skeleton file; ``.yaml``/``.yml`` is YAML, anything else plan text."""
+    file = str(path)
+    if not file.endswith((".yaml", ".yml")):
+        if text is None:
+            try:
+                text = Path(path).read_text(encoding="utf-8")
+            except FileNotFoundError:
+                raise InputError([Problem(file, None, None, "", "file not found")]) from None
+            except (OSError, UnicodeDecodeError) as exc:
+                raise InputError([Problem(file, None, None, "", f"cannot read file: {exc}")]) from None
+        return parse_plan_text(text, file)
+    located = load_yaml(path, text)
+    data, prefix = located.data, ()
+    if isinstance(data, dict):
+        unknown = [k for k in data if k != "skeleton"]
+        if unknown:
+            from skelcsp.errors import did_you_mean
+            raise InputError([located.problem((k,), f"unknown key {k!r}", did_you_mean(k, ["skeleton"]))
+                              for k in unknown])
+        data, prefix = data.get("skeleton"), ("skeleton",)
+    if not isinstance(data, list) or not data:
+        raise InputError([located.problem(prefix, "expected a non-empty list of actions")])
+    steps, problems = [], []
+    for i, item in enumerate(data):
+        loc = prefix + (i,)
+        line, col = located.where(loc) or (None, None)
+        field = located.problem(loc, "").field
+        try:
+            if isinstance(item, str):
+                steps.append(_parse_step(item, file, line, col, field))
+            elif isinstance(item, dict):
+                extra = [k for k in item if k not in ("action", "args")]
+                if extra:
+                    from skelcsp.errors import did_you_mean
+                    problems += [located.problem(loc + (k,), f"unknown key {k!r}", did_you_mean(k, ["action", "args"]))
+                                 for k in extra]
+                    continue
+                if not isinstance(item.get("action"), str):
+                    problems.append(located.problem(loc + ("action",), "expected the action's name"))
+                    continue
+                args = item.get("args", [])
+                if not isinstance(args, list) or not all(isinstance(a, (str, int)) for a in args):
+                    problems.append(located.problem(loc + ("args",), "expected a list of names"))
+                    continue
+                steps.append(_parse_step(f"({item['action']} {' '.join(map(str, args))})", file, line, col, field))
+            else:
+                problems.append(located.problem(loc, "expected an action: '(action arg ...)' or {action, args}"))
+        except InputError as exc:
+            problems += exc.problems
+    if problems:
+        raise InputError(problems)
+    return Skeleton(tuple(steps), file)
