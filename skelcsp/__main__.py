@@ -1,0 +1,5 @@
+import sys
+
+from skelcsp.cli import main
+
+sys.exit(main())
