@@ -1,0 +1,579 @@
+"""Backtracking search for skeleton CSPs (Lee & Kim 2021, sections 4.2-4.4).
+
+:class:`FeasibilitySolver` is a python-constraint ``Solver``: hand it to
+``constraint.Problem`` and call ``getSolution()``. One search does, in order:
+
+1. **node consistency** (section 4.2): every unary constraint is checked on every value of
+   its variable; failing values are dropped and recorded;
+2. **backtracking** (Algorithm 1) with a dynamic variable ordering (section 4.3.1) and,
+   when a value is bound, the constraints now fully bound checked pose-first, path-last
+   (section 4.3.2);
+3. **propagation** after each consistent binding (Algorithm 2): forward checking with
+   pose constraints only, by default (section 4.4).
+
+The solver is generic: it calls a constraint only as ``c(variables, domains,
+assignments)`` with every variable of the constraint's scope bound (hypothetically during
+propagation), and reads two optional attributes, ``kind`` (``"pose"`` or ``"path"``,
+default ``"pose"``) and ``name``. It never uses a constraint's own ``forwardCheck``: all
+pruning happens here, so it is the same for every constraint and every call is counted.
+
+It never changes the ``Domain`` objects it is handed: each search works on its own copy
+and refers to values by their position in it, so solving a Problem twice gives the same
+answer, and values need not be hashable.
+
+After each search ``solver.report`` (a :class:`SolveReport`) says what happened: verdict,
+order, counts, which values preprocessing removed, and for an infeasible skeleton the
+shallowest wipeout (:class:`Wipeout`) that explains it.
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from collections import deque
+from collections.abc import Hashable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from constraint.solvers import Solver
+
+__all__ = ["FeasibilitySolver", "SolverOptions", "SolveReport", "Wipeout", "PRESETS", "options_from"]
+
+ORDERINGS = ("paper", "action", "mrv", "degree", "random")
+PROPAGATIONS = ("pose-fc", "fc", "ac", "none")
+KINDS = ("pose", "path")
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """How :class:`FeasibilitySolver` searches.
+
+    * ``ordering``: which unbound variable to visit next.
+      ``paper``: (priority from the compiler, smallest current domain, declaration order);
+      ``action``: (action index, declaration order), static;
+      ``mrv``: (smallest current domain, most constraints with unbound variables, declaration);
+      ``degree``: (most constraints with unbound variables, declaration order);
+      ``random``: one static order shuffled with ``seed``.
+    * ``propagation`` after a consistent binding:
+      ``pose-fc``: forward checking with pose constraints (the paper);
+      ``fc``: forward checking with every constraint;
+      ``ac``: arc consistency maintained over pose constraints;
+      ``none``: only check constraints once all their variables are bound.
+    * ``preprocessing``: node consistency with unary constraints before search; off, they
+      are checked in search like any other constraint.
+    * ``constraint_ordering``: check pose constraints before path constraints.
+    * ``seed``: for ``ordering="random"``.
+    * ``timeout``: wall-clock seconds for the whole solve, or ``None``.
+    """
+
+    ordering: str = "paper"
+    propagation: str = "pose-fc"
+    preprocessing: bool = True
+    constraint_ordering: bool = True
+    seed: int = 0
+    timeout: float | None = None
+
+    def __post_init__(self):
+        if self.ordering not in ORDERINGS:
+            raise ValueError(f"unknown ordering {self.ordering!r}; expected one of {', '.join(ORDERINGS)}")
+        if self.propagation not in PROPAGATIONS:
+            raise ValueError(
+                f"unknown propagation {self.propagation!r}; expected one of {', '.join(PROPAGATIONS)}"
+            )
+        if self.timeout is not None and not self.timeout >= 0:
+            raise ValueError(f"timeout must be None or >= 0 seconds, got {self.timeout!r}")
+
+
+# Section 5.2 compares the paper's method with these two reimplementations.
+PRESETS: dict[str, SolverOptions] = {
+    "paper": SolverOptions(),
+    "lozano-perez": SolverOptions(ordering="mrv", propagation="ac"),
+    "lagriffoul": SolverOptions(ordering="action", propagation="pose-fc"),
+}
+
+
+def options_from(preset: str = "paper", **overrides: Any) -> SolverOptions:
+    """The options of ``preset`` (a key of :data:`PRESETS`) with some fields replaced."""
+    if preset not in PRESETS:
+        raise ValueError(f"unknown solver preset {preset!r}; expected one of {', '.join(PRESETS)}")
+    try:
+        return replace(PRESETS[preset], **overrides)
+    except TypeError as error:  # an unknown field name
+        raise ValueError(f"bad solver option: {error}") from None
+
+
+def _label(constraint) -> str:
+    # Class name rather than repr: a default repr holds a memory address, which would make
+    # messages differ between runs.
+    return str(getattr(constraint, "name", None) or type(constraint).__name__)
+
+
+@dataclass(frozen=True)
+class Wipeout:
+    """Why a search found no solution: a variable left without values.
+
+    ``constraints`` are the constraints that removed or rejected the variable's values,
+    most rejections first; ``assignment`` holds the values of their other variables at
+    that moment (empty for preprocessing). ``depth`` is the position in the search path of
+    the variable whose binding led there (0 for the first one, and for preprocessing).
+    """
+
+    variable: Hashable
+    constraints: tuple
+    stage: str  # "preprocessing" | "search"
+    depth: int
+    assignment: dict
+
+    @property
+    def constraint(self):
+        """The constraint that rejected most values (None if none did)."""
+        return self.constraints[0] if self.constraints else None
+
+    def __str__(self) -> str:
+        names = ", ".join(_label(c) for c in self.constraints) or "no constraint"
+        where = f" given {self.assignment}" if self.assignment else ""
+        return f"no value of {self.variable} satisfies {names}{where} ({self.stage}, depth {self.depth})"
+
+
+@dataclass
+class SolveReport:
+    """What one search did; see :class:`FeasibilitySolver` for the meaning of each field.
+
+    * ``status``: ``"feasible"``, ``"infeasible"`` or ``"timeout"``.
+    * ``solution``: the first solution (in declaration order) or None.
+    * ``order``: variables in the order they were bound on the way to the solution; without
+      one, the static order (``action``, ``random``) or the order they were first visited.
+    * ``nodes``: values tried; ``backtracks``: variables whose values were exhausted.
+    * ``calls``: constraint calls made, by kind (repeats are answered from memory, uncounted).
+    * ``removed``: var -> [(value, constraint)] dropped by preprocessing.
+    * ``rejections``: var -> {constraint: number of values of var it rejected}, all stages.
+    * ``failure``: a :class:`Wipeout` when infeasible.
+    """
+
+    status: str = "infeasible"
+    solution: dict | None = None
+    order: list = field(default_factory=list)
+    nodes: int = 0
+    backtracks: int = 0
+    calls: dict = field(default_factory=lambda: {"pose": 0, "path": 0})
+    seconds: float = 0.0
+    removed: dict = field(default_factory=dict)
+    rejections: dict = field(default_factory=dict)
+    failure: Wipeout | None = None
+
+
+class FeasibilitySolver(Solver):
+    """python-constraint solver for skeleton CSPs: ``Problem(FeasibilitySolver(options))``.
+
+    ``options`` is a :class:`SolverOptions`, a preset name or None (the paper's method).
+    ``priority`` maps a variable to its rank for ``ordering="paper"`` (the compiler gives
+    (action group, intra-action dependency depth)); ``action_index`` maps a variable to the
+    index of its action for ``ordering="action"``. Missing variables rank 0.
+
+    ``getSolution`` returns the first solution or None; ``getSolutions`` and
+    ``getSolutionIter`` enumerate all solutions with the same search (on timeout they stop
+    with what was found). Each call replaces ``self.report``.
+
+    Constraints must be hashable (the default identity hash is fine): they key
+    ``report.rejections``. Note that ``Problem`` runs every constraint's ``preProcess``
+    first and, if that empties a domain, returns None without calling the solver (the
+    report then still describes the previous solve); skelcsp's own constraints make
+    ``preProcess`` a no-op so that node consistency happens here, counted and explained.
+    """
+
+    def __init__(
+        self,
+        options: SolverOptions | str | None = None,
+        *,
+        priority: Mapping[Hashable, Any] | None = None,
+        action_index: Mapping[Hashable, int] | None = None,
+    ):
+        if options is None:
+            options = PRESETS["paper"]
+        elif isinstance(options, str):
+            options = options_from(options)
+        self.options: SolverOptions = options
+        self.priority = dict(priority or {})
+        self.action_index = dict(action_index or {})
+        self.report: SolveReport | None = None
+
+    def getSolutionIter(self, domains: dict, constraints: list, vconstraints: dict) -> Iterator[dict]:
+        """Iterate over solutions; ``self.report`` is updated as the search goes."""
+        search = _Search(self, domains, constraints, vconstraints)
+        self.report = search.report
+        return search.run()
+
+    def getSolution(self, domains: dict, constraints: list, vconstraints: dict) -> dict | None:
+        """The first solution, or None (then ``self.report.status`` says why)."""
+        solutions = self.getSolutionIter(domains, constraints, vconstraints)
+        solution = next(solutions, None)
+        solutions.close()
+        return solution
+
+    def getSolutions(self, domains: dict, constraints: list, vconstraints: dict) -> list[dict]:
+        """All solutions (those found before the timeout, if it struck)."""
+        return list(self.getSolutionIter(domains, constraints, vconstraints))
+
+
+# ---------------------------------------------------------------------------------------
+# One search. Everything mutable lives here, so a solver object can be reused.
+
+
+class _Timeout(Exception):
+    pass
+
+
+@dataclass(eq=False)
+class _Entry:
+    """A constraint with its scope, as the search sees it."""
+
+    index: int
+    constraint: Any
+    variables: Sequence  # as given: passed back to the constraint unchanged
+    scope: tuple  # distinct variables, in first-occurrence order
+    kind: str
+
+
+class _Search:
+    def __init__(self, solver: FeasibilitySolver, domains: dict, constraints: list, vconstraints: dict):
+        self.options = options = solver.options
+        self.domains = domains  # only ever passed to constraint calls
+        self.variables = list(domains)
+        self.declared = {v: i for i, v in enumerate(self.variables)}
+        # Values are referred to by their index in these private copies.
+        self.values = {v: list(domains[v]) for v in self.variables}
+        self.alive = {v: [True] * len(self.values[v]) for v in self.variables}
+        self.size = {v: len(self.values[v]) for v in self.variables}
+        # Which constraint removed each value: the material of failure explanations.
+        self.pruned_by: dict[Hashable, list[_Entry | None]] = {v: [None] * self.size[v] for v in self.variables}
+        self.trail: list[tuple[Hashable, int]] = []  # pruned (var, index), undone on backtrack
+        self.assigned: dict[Hashable, int] = {}  # var -> value index, in binding order
+        self.current: dict[Hashable, Any] = {}  # var -> value, what constraints are called with
+        # (entry index, value indices of its scope) -> verdict: a constraint's answer
+        # depends only on its scope, so it is never asked twice the same question.
+        self.known: dict[tuple, bool] = {}
+        self.rejected: dict[Hashable, dict[int, int]] = {}  # var -> entry index -> count
+        self.visited: dict[Hashable, None] = {}  # first-visit order (an ordered set)
+        self.failure: Wipeout | None = None
+        self.report = SolveReport()
+        self.deadline: float | None = None
+
+        self.priority = {v: _as_tuple(solver.priority.get(v, 0)) for v in self.variables}
+        self.action_index = {v: solver.action_index.get(v, 0) for v in self.variables}
+        self.static_order: list | None = None
+        if options.ordering == "action":
+            self.static_order = sorted(self.variables, key=lambda v: (self.action_index[v], self.declared[v]))
+        elif options.ordering == "random":
+            self.static_order = list(self.variables)
+            random.Random(options.seed).shuffle(self.static_order)
+
+        self._build_tables(constraints, vconstraints)
+
+    # -- tables ------------------------------------------------------------------------
+    def _build_tables(self, constraints: list, vconstraints: dict) -> None:
+        self.entries: list[_Entry] = []
+        by_key: dict[tuple, _Entry] = {}
+
+        def entry_for(constraint, variables) -> _Entry:
+            key = (id(constraint), tuple(variables))
+            if key not in by_key:
+                scope = tuple(dict.fromkeys(variables))
+                for v in scope:
+                    if v not in self.declared:
+                        raise ValueError(f"constraint {_label(constraint)} names unknown variable {v!r}")
+                kind = getattr(constraint, "kind", "pose")
+                if kind not in KINDS:
+                    raise ValueError(
+                        f"constraint {_label(constraint)} has kind {kind!r}; expected 'pose' or 'path'"
+                    )
+                by_key[key] = _Entry(len(self.entries), constraint, variables, scope, kind)
+                self.entries.append(by_key[key])
+            return by_key[key]
+
+        for constraint, variables in constraints:
+            entry_for(constraint, variables)
+        # Per variable, vconstraints order first (that is what "constraint ordering off"
+        # means), then anything it missed.
+        per_var: dict[Hashable, dict[int, _Entry]] = {v: {} for v in self.variables}
+        for v in self.variables:
+            for constraint, variables in vconstraints.get(v, ()):
+                e = entry_for(constraint, variables)
+                per_var[v].setdefault(e.index, e)
+        for e in self.entries:
+            for v in e.scope:
+                per_var[v].setdefault(e.index, e)
+
+        pose_first = self.options.constraint_ordering
+        self.unary = [e for e in self.entries if len(e.scope) == 1]
+        if pose_first:
+            self.unary.sort(key=_kind_rank)  # stable: keeps order within a kind
+        # What search checks and propagates; with preprocessing on, unary constraints are
+        # done before search and never looked at again.
+        self.checks: dict[Hashable, list[_Entry]] = {}
+        for v in self.variables:
+            entries = [e for e in per_var[v].values() if len(e.scope) > 1 or not self.options.preprocessing]
+            if pose_first:
+                entries.sort(key=_kind_rank)
+            self.checks[v] = entries
+
+    # -- the run -----------------------------------------------------------------------
+    def run(self) -> Iterator[dict]:
+        start = time.monotonic()
+        if self.options.timeout is not None:
+            self.deadline = start + self.options.timeout
+        found = 0
+        try:
+            if self.options.preprocessing and not self._preprocess():
+                self._finish("infeasible", start)
+                return
+            if self.options.propagation == "ac" and not self._initial_arc_consistency():
+                self._finish("infeasible", start)
+                return
+            for solution in self._search(0):
+                found += 1
+                self._finish("feasible", start, solution)
+                yield solution
+            self._finish("feasible" if found else "infeasible", start)
+        except _Timeout:
+            self._finish("timeout", start)
+
+    def _finish(self, status: str, start: float, solution: dict | None = None) -> None:
+        r = self.report
+        r.status = status
+        if r.solution is None and solution is not None:  # keep the first one
+            r.solution = dict(solution)
+            r.order = list(self.assigned)
+        if r.solution is None:
+            r.order = list(self.static_order) if self.static_order is not None else list(self.visited)
+        r.failure = self.failure if status == "infeasible" else None
+        r.seconds = time.monotonic() - start
+        r.rejections = {}
+        for v in self.variables:
+            if v in self.rejected:
+                counts: dict = {}
+                for index, n in self.rejected[v].items():
+                    c = self.entries[index].constraint
+                    counts[c] = counts.get(c, 0) + n
+                r.rejections[v] = counts
+
+    def _preprocess(self) -> bool:
+        """Node consistency (section 4.2): False if a domain becomes empty."""
+        for e in self.unary:
+            (v,) = e.scope
+            for i in self._alive(v):
+                if not self._holds(e, {v: i}):
+                    self._prune(v, i, e, undoable=False)
+                    self.report.removed.setdefault(v, []).append((self.values[v][i], e.constraint))
+            if self.size[v] == 0:
+                self.failure = Wipeout(v, self._culprits(v), "preprocessing", 0, {})
+                return False
+        return True
+
+    def _initial_arc_consistency(self) -> bool:
+        # Maintaining arc consistency starts from an arc-consistent network.
+        arcs = [(v, e) for e in self.entries if e.kind == "pose" and len(e.scope) == 2 for v in e.scope]
+        return self._revise_all(arcs, 0)
+
+    def _search(self, depth: int) -> Iterator[dict]:
+        """Algorithm 1 (BWP), as a generator so that it can also enumerate."""
+        if len(self.assigned) == len(self.variables):
+            yield {v: self.values[v][self.assigned[v]] for v in self.variables}
+            return
+        var = self._select()
+        self.visited.setdefault(var, None)
+        rejected_here: dict[int, int] = {}
+        went_deeper = False
+        for i in self._alive(var):
+            self.report.nodes += 1
+            self._check_time()
+            self.assigned[var] = i
+            self.current[var] = self.values[var][i]
+            violated = self._first_violation(var)
+            if violated is None:
+                mark = len(self.trail)
+                if self._propagate(var, depth):
+                    went_deeper = True
+                    yield from self._search(depth + 1)
+                self._undo(mark)
+            else:
+                rejected_here[violated.index] = rejected_here.get(violated.index, 0) + 1
+                self._count_rejection(var, violated)
+            del self.assigned[var]
+            del self.current[var]
+        if not went_deeper:  # a dead end: every value of var failed its checks or propagation
+            self._record(Wipeout(var, self._culprits(var, rejected_here), "search", depth,
+                                 self._context(var, rejected_here)))
+        self.report.backtracks += 1
+
+    # -- choosing a variable -----------------------------------------------------------
+    def _select(self) -> Hashable:
+        if self.static_order is not None:
+            return next(v for v in self.static_order if v not in self.assigned)
+        free = [v for v in self.variables if v not in self.assigned]
+        ordering = self.options.ordering
+        if ordering == "paper":
+            return min(free, key=lambda v: (self.priority[v], self.size[v], self.declared[v]))
+        if ordering == "mrv":
+            return min(free, key=lambda v: (self.size[v], -self._degree(v), self.declared[v]))
+        return min(free, key=lambda v: (-self._degree(v), self.declared[v]))  # degree
+
+    def _degree(self, var) -> int:
+        """Constraints var shares with at least one other unbound variable."""
+        return sum(1 for e in self.checks[var] if any(u != var and u not in self.assigned for u in e.scope))
+
+    # -- checking and propagating ------------------------------------------------------
+    def _first_violation(self, var) -> _Entry | None:
+        """The first constraint on var, now fully bound, that fails (pose before path)."""
+        for e in self.checks[var]:
+            if all(u in self.assigned for u in e.scope) and not self._holds(e, {}):
+                return e
+        return None
+
+    def _propagate(self, var, depth: int) -> bool:
+        """Algorithm 2 (LFC) after binding var: False if some domain is wiped out."""
+        mode = self.options.propagation
+        if mode == "none":
+            return True
+        single, double = [], []
+        for e in self.checks[var]:
+            if e.kind == "path" and mode != "fc":
+                continue
+            free = self._free(e)
+            if len(free) == 1:
+                single.append((free[0], e))
+            elif len(free) == 2 and mode == "ac":
+                double += [(free[0], e), (free[1], e)]
+        # Forward-checking arcs first: they are cheaper and shrink the domains the
+        # two-variable arcs then search for supports.
+        return self._revise_all(single + double, depth)
+
+    def _revise_all(self, arcs: list, depth: int) -> bool:
+        """Revise arcs (variable, constraint); with ``ac``, to a fixpoint (AC-3)."""
+        queue = deque(arcs)
+        queued = {(u, e.index) for u, e in arcs}  # membership only: order comes from the deque
+        maintain = self.options.propagation == "ac"
+        while queue:
+            u, e = queue.popleft()
+            queued.discard((u, e.index))
+            if not self._revise(u, e):
+                continue
+            if self.size[u] == 0:
+                self._record(Wipeout(u, self._culprits(u), "search", depth, self._context(u)))
+                return False
+            if maintain:
+                # u lost values: arcs pointing at u may have lost their support. The arc
+                # just revised cannot have (a removed value of u had no support at all).
+                for e2 in self.checks[u]:
+                    if e2 is e or e2.kind != "pose":
+                        continue
+                    free = self._free(e2)
+                    if len(free) == 2:
+                        w = free[1] if free[0] == u else free[0]
+                        if (w, e2.index) not in queued:
+                            queue.append((w, e2))
+                            queued.add((w, e2.index))
+        return True
+
+    def _revise(self, u, e: _Entry) -> bool:
+        """Remove the values of u that e rules out; True if any was removed.
+
+        With u the only unbound variable of e this is forward checking; with one other
+        unbound variable w, a value of u stays if some value of w supports it.
+        """
+        others = [w for w in e.scope if w != u and w not in self.assigned]
+        if len(others) > 1:
+            return False
+        changed = False
+        for i in self._alive(u):
+            if others:
+                w = others[0]
+                ok = any(self._holds(e, {u: i, w: j}) for j in self._alive(w))
+            else:
+                ok = self._holds(e, {u: i})
+            if not ok:
+                self._prune(u, i, e)
+                changed = True
+        return changed
+
+    def _holds(self, e: _Entry, hypothetical: dict[Hashable, int]) -> bool:
+        """Ask e, with the current binding plus ``hypothetical`` (var -> value index)."""
+        key = (e.index, tuple(hypothetical[v] if v in hypothetical else self.assigned[v] for v in e.scope))
+        verdict = self.known.get(key)
+        if verdict is None:
+            self._check_time()
+            assignments = dict(self.current)
+            for v, i in hypothetical.items():
+                assignments[v] = self.values[v][i]
+            self.report.calls[e.kind] += 1
+            verdict = self.known[key] = bool(e.constraint(e.variables, self.domains, assignments))
+        return verdict
+
+    # -- domains -----------------------------------------------------------------------
+    def _alive(self, var) -> list[int]:
+        return [i for i, a in enumerate(self.alive[var]) if a]
+
+    def _free(self, e: _Entry) -> list:
+        return [v for v in e.scope if v not in self.assigned]
+
+    def _prune(self, var, i: int, e: _Entry, undoable: bool = True) -> None:
+        self.alive[var][i] = False
+        self.size[var] -= 1
+        self.pruned_by[var][i] = e
+        self._count_rejection(var, e)
+        if undoable:
+            self.trail.append((var, i))
+
+    def _undo(self, mark: int) -> None:
+        while len(self.trail) > mark:
+            var, i = self.trail.pop()
+            self.alive[var][i] = True
+            self.size[var] += 1
+            self.pruned_by[var][i] = None
+
+    def _count_rejection(self, var, e: _Entry) -> None:
+        counts = self.rejected.setdefault(var, {})
+        counts[e.index] = counts.get(e.index, 0) + 1
+
+    def _check_time(self) -> None:
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            raise _Timeout
+
+    # -- explaining failure ------------------------------------------------------------
+    def _record(self, wipeout: Wipeout) -> None:
+        # The shallowest failure explains the verdict best: deeper ones depend on more
+        # choices. On a tie the first one found stays.
+        if self.failure is None or wipeout.depth < self.failure.depth:
+            self.failure = wipeout
+
+    def _culprit_counts(self, var, rejected_here: dict[int, int] | None = None) -> dict[int, int]:
+        counts: dict[int, int] = {}
+        for e in self.pruned_by[var]:
+            if e is not None:
+                counts[e.index] = counts.get(e.index, 0) + 1
+        for index, n in (rejected_here or {}).items():
+            counts[index] = counts.get(index, 0) + n
+        return counts
+
+    def _culprits(self, var, rejected_here: dict[int, int] | None = None) -> tuple:
+        """Constraints that removed or rejected var's values, most first (stable)."""
+        counts = self._culprit_counts(var, rejected_here)
+        ranked = sorted(counts, key=lambda index: -counts[index])
+        return tuple(self.entries[index].constraint for index in ranked)
+
+    def _context(self, var, rejected_here: dict[int, int] | None = None) -> dict:
+        """Current values of the other variables of the constraints that emptied var."""
+        context = {}
+        for index in self._culprit_counts(var, rejected_here):
+            for u in self.entries[index].scope:
+                if u != var and u in self.current:
+                    context[u] = self.current[u]
+        return context
+
+
+def _as_tuple(priority) -> tuple:
+    # Priorities are compared with each other: make ints and tuples comparable.
+    return tuple(priority) if isinstance(priority, tuple) else (priority,)
+
+
+def _kind_rank(e: _Entry) -> int:
+    return 0 if e.kind == "pose" else 1

@@ -1,0 +1,485 @@
+"""FeasibilitySolver against brute force, and its ordering, propagation and report."""
+
+from __future__ import annotations
+
+import itertools
+import random
+import subprocess
+import sys
+import textwrap
+import time
+
+import constraint
+import pytest
+from constraint import Constraint, FunctionConstraint
+
+from skelcsp.compiler._solver import (
+    PRESETS,
+    FeasibilitySolver,
+    SolveReport,
+    SolverOptions,
+    Wipeout,
+    options_from,
+)
+
+
+class Pred(Constraint):
+    """A constraint as skelcsp's are: a kind, a name, no preProcess, every call logged."""
+
+    def __init__(self, func, kind="pose", name=None, delay=0.0):
+        self.func = func
+        self.kind = kind
+        self.name = name or getattr(func, "__name__", "pred")
+        self.delay = delay
+        self.calls: list[tuple] = []
+
+    def __call__(self, variables, domains, assignments, forwardcheck=False):
+        args = tuple(assignments[v] for v in variables)  # KeyError if a variable is unbound
+        self.calls.append(args)
+        if self.delay:
+            time.sleep(self.delay)
+        return self.func(*args)
+
+    def preProcess(self, variables, domains, constraints, vconstraints):
+        pass
+
+
+ALL_OPTIONS = [
+    SolverOptions(ordering=o, propagation=p, preprocessing=pre, constraint_ordering=co, seed=3)
+    for o in ("paper", "action", "mrv", "degree", "random")
+    for p in ("pose-fc", "fc", "ac", "none")
+    for pre in (True, False)
+    for co in (True, False)
+]
+
+
+def random_csp(seed: int):
+    """3-6 variables, domains of 2-5 ints, random unary/binary/ternary table constraints."""
+    rng = random.Random(seed)
+    n = rng.randint(3, 6)
+    names = [f"v{i}" for i in range(n)]
+    domains = {v: rng.sample(range(6), rng.randint(2, 5)) for v in names}
+    constraints = []
+    for k in range(rng.randint(1, 2 * n)):
+        scope = rng.sample(names, rng.choice([1, 2, 2, 2, 3, 3]))
+        density = rng.uniform(0.3, 0.95)
+        allowed = {t for t in itertools.product(*(domains[v] for v in scope)) if rng.random() < density}
+        func = lambda *args, allowed=allowed: args in allowed  # noqa: E731
+        kind = "path" if rng.random() < 0.3 else "pose"
+        if kind == "pose" and len(scope) == 2 and rng.random() < 0.3:
+            c = FunctionConstraint(func)  # a plain python-constraint constraint, no kind
+        else:
+            c = Pred(func, kind=kind, name=f"c{k}")
+        constraints.append((c, scope))
+    priority = {v: (rng.randint(0, 2), rng.randint(0, 1)) for v in names if rng.random() < 0.8}
+    action_index = {v: rng.randint(0, 3) for v in names}
+    return domains, constraints, priority, action_index
+
+
+def brute_force(domains, constraints):
+    names = list(domains)
+    solutions = []
+    for values in itertools.product(*(domains[v] for v in names)):
+        a = dict(zip(names, values))
+        if all(c(scope, domains, a) for c, scope in constraints):
+            solutions.append(a)
+    return solutions
+
+
+def make_problem(domains, constraints, options=None, **kwargs):
+    p = constraint.Problem(FeasibilitySolver(options, **kwargs))
+    for v, d in domains.items():
+        p.addVariable(v, list(d))
+    for c, scope in constraints:
+        p.addConstraint(c, list(scope))
+    return p
+
+
+def logged(constraints):
+    return [c for c, _ in constraints if isinstance(c, Pred)]
+
+
+def clear(constraints):
+    for c in logged(constraints):
+        c.calls.clear()
+
+
+# -- correctness against brute force ---------------------------------------------------
+
+
+@pytest.mark.parametrize("block", range(4))
+def test_every_configuration_agrees_with_brute_force(block):
+    satisfiable = unsatisfiable = 0
+    for seed in range(block * 50, block * 50 + 50):
+        domains, constraints, priority, action_index = random_csp(seed)
+        expected = brute_force(domains, constraints)
+        clear(constraints)
+        satisfiable += bool(expected)
+        unsatisfiable += not expected
+        for options in ALL_OPTIONS:
+            p = make_problem(domains, constraints, options, priority=priority, action_index=action_index)
+            solution = p.getSolution()
+            report = p.getSolver().report
+            if expected:
+                assert solution in expected, (seed, options)
+                assert report.status == "feasible" and report.solution == solution
+                assert sorted(report.order) == sorted(domains)
+            else:
+                assert solution is None, (seed, options)
+                assert report.status == "infeasible" and report.failure is not None
+            # What the report counts is what the constraints saw, and the search never
+            # asks a constraint the same question twice.
+            for kind in ("pose", "path"):
+                made = sum(len(c.calls) for c in logged(constraints) if c.kind == kind)
+                assert made <= report.calls[kind]
+            for c in logged(constraints):
+                assert len(c.calls) == len(set(c.calls)), (seed, options, c.name)
+            clear(constraints)
+    assert satisfiable > 20 and unsatisfiable > 5  # the instances exercise both verdicts
+
+
+def test_report_counts_match_calls_exactly():
+    # Only Pred constraints, so every call is visible.
+    for seed in range(40):
+        domains, constraints, priority, _ = random_csp(seed)
+        constraints = [(c if isinstance(c, Pred) else Pred(c._func), s) for c, s in constraints]
+        for propagation in ("pose-fc", "fc", "ac", "none"):
+            clear(constraints)
+            p = make_problem(domains, constraints, options_from(propagation=propagation), priority=priority)
+            p.getSolution()
+            report = p.getSolver().report
+            for kind in ("pose", "path"):
+                assert report.calls[kind] == sum(len(c.calls) for c in logged(constraints) if c.kind == kind)
+
+
+@pytest.mark.parametrize("propagation", ["pose-fc", "fc", "ac", "none"])
+def test_all_solutions_match_brute_force(propagation):
+    # Enumeration is a stronger check of propagation: a value pruned wrongly shows up
+    # as a missing solution even when another one exists.
+    for seed in range(60):
+        domains, constraints, priority, action_index = random_csp(seed)
+        expected = brute_force(domains, constraints)
+        for ordering in ("paper", "mrv", "random"):
+            options = options_from(ordering=ordering, propagation=propagation)
+            p = make_problem(domains, constraints, options, priority=priority, action_index=action_index)
+            found = p.getSolutions()
+            key = lambda s: tuple(s[v] for v in domains)  # noqa: E731
+            assert sorted(map(key, found)) == sorted(map(key, expected)), (seed, ordering)
+
+
+# -- determinism and immutability ------------------------------------------------------
+
+
+def test_solving_twice_gives_the_same_answer_and_counts_and_keeps_domains():
+    for seed in range(30):
+        domains, constraints, priority, action_index = random_csp(seed)
+        p = make_problem(domains, constraints, priority=priority, action_index=action_index)
+        before = {v: list(d) for v, d in p._variables.items()}
+        first = p.getSolution()
+        r1 = p.getSolver().report
+        second = p.getSolution()
+        r2 = p.getSolver().report
+        assert first == second
+        for field in ("status", "order", "nodes", "backtracks", "calls", "removed", "rejections", "failure"):
+            assert getattr(r1, field) == getattr(r2, field), (seed, field)
+        assert {v: list(d) for v, d in p._variables.items()} == before
+
+
+def test_results_do_not_depend_on_hash_randomization():
+    script = textwrap.dedent(
+        """
+        import constraint
+        from skelcsp.compiler._solver import FeasibilitySolver, options_from
+        for ordering in ("paper", "mrv", "degree", "random"):
+            p = constraint.Problem(FeasibilitySolver(options_from(ordering=ordering, propagation="ac")))
+            names = ["alpha", "beta", "gamma", "delta", "eps"]
+            for v in names:
+                p.addVariable(v, ["x", "y", "z", "w"])
+            for a, b in zip(names, names[1:]):
+                p.addConstraint(lambda s, t: s != t and s + t not in ("xy", "zw"), [a, b])
+            p.addConstraint(lambda s, t: s < t, ["alpha", "eps"])
+            sol = p.getSolution()
+            r = p.getSolver().report
+            print(sol, r.order, r.nodes, r.calls)
+        """
+    )
+    outputs = {
+        subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, check=True,
+            env={"PYTHONHASHSEED": str(hashseed), "PATH": ""},
+        ).stdout
+        for hashseed in (1, 2)
+    }
+    assert len(outputs) == 1
+
+
+# -- propagation and constraint ordering -----------------------------------------------
+
+
+def _path_probe():
+    always = Pred(lambda x, y: True, kind="path", name="path")
+    domains = {"x": [1], "y": [1, 2, 3]}
+    return domains, [(always, ["x", "y"])], always
+
+
+@pytest.mark.parametrize("propagation, path_calls", [("pose-fc", 1), ("ac", 1), ("none", 1), ("fc", 3)])
+def test_only_fc_propagates_path_constraints(propagation, path_calls):
+    # x is bound first; forward checking with path constraints would ask about all
+    # three values of y, checking on assignment asks only about the one bound.
+    domains, constraints, path = _path_probe()
+    p = make_problem(domains, constraints, options_from("lagriffoul", propagation=propagation))
+    assert p.getSolution() == {"x": 1, "y": 1}
+    assert p.getSolver().report.calls == {"pose": 0, "path": path_calls}
+    assert len(path.calls) == path_calls
+
+
+def test_fc_prunes_with_pose_before_path():
+    pose = Pred(lambda x, y: y >= 3, name="pose")
+    path = Pred(lambda x, y: True, kind="path", name="path")
+    domains = {"x": [1], "y": [1, 2, 3, 4, 5]}
+    p = make_problem(domains, [(path, ["x", "y"]), (pose, ["x", "y"])], options_from("lagriffoul", propagation="fc"))
+    assert p.getSolution() == {"x": 1, "y": 3}
+    assert path.calls == [(1, 3), (1, 4), (1, 5)]  # never on values the pose constraint ruled out
+
+
+@pytest.mark.parametrize("ordered, path_calls", [(True, [(3, 0)]), (False, [(1, 0), (2, 0), (3, 0)])])
+def test_constraint_ordering_checks_pose_before_path(ordered, path_calls):
+    path = Pred(lambda x, y: True, kind="path", name="path")
+    pose = Pred(lambda x, y: x == 3, name="pose")
+    domains = {"x": [1, 2, 3], "y": [0]}
+    options = options_from("lagriffoul", propagation="none", constraint_ordering=ordered)
+    # The path constraint is declared first: only constraint ordering puts it last.
+    p = make_problem(domains, [(path, ["x", "y"]), (pose, ["x", "y"])], options, action_index={"y": 0, "x": 1})
+    assert p.getSolution() == {"x": 3, "y": 0}
+    assert path.calls == path_calls
+
+
+def test_value_checked_by_forward_checking_is_not_checked_again():
+    c = Pred(lambda x, y: x != y)
+    p = make_problem({"x": [1, 2], "y": [1, 2, 3]}, [(c, ["x", "y"])], options_from("lagriffoul"))
+    assert p.getSolution() == {"x": 1, "y": 2}
+    assert c.calls == [(1, 1), (1, 2), (1, 3)]
+
+
+def test_arc_consistency_detects_infeasibility_before_search():
+    lt = lambda a, b: a < b  # noqa: E731
+    domains = {"x": [1, 2], "y": [1, 2], "z": [1, 2]}
+    constraints = [(Pred(lt, name="xy"), ["x", "y"]), (Pred(lt, name="yz"), ["y", "z"])]
+    ac = make_problem(domains, constraints, PRESETS["lozano-perez"])
+    assert ac.getSolution() is None
+    assert ac.getSolver().report.nodes == 0
+    fc = make_problem(domains, constraints, PRESETS["paper"])
+    assert fc.getSolution() is None
+    assert fc.getSolver().report.nodes > 0
+
+
+def test_arc_consistency_is_maintained_during_search():
+    # Binding a turns the ternary t into a binary constraint on b and c; only arc
+    # consistency then sees, before going deeper, that a=1 leaves b without values.
+    domains = {"a": [1, 2], "b": [1, 2, 3], "c": [1, 2, 3], "d": [1], "e": [1, 3]}
+    constraints = [
+        (Pred(lambda a, b, c: b == c + a, name="t"), ["a", "b", "c"]),
+        (Pred(lambda c, d: d == c, name="cd"), ["c", "d"]),
+        (Pred(lambda b, e: e == b, name="be"), ["b", "e"]),
+    ]
+    expected = {"a": 2, "b": 3, "c": 1, "d": 1, "e": 3}
+    ac = make_problem(domains, constraints, options_from(ordering="action", propagation="ac"))
+    assert ac.getSolution() == expected
+    assert ac.getSolver().report.nodes == 6  # a=1, then a=2 and one value for each of the others
+    fc = make_problem(domains, constraints, options_from(ordering="action", propagation="pose-fc"))
+    assert fc.getSolution() == expected
+    assert fc.getSolver().report.nodes > 6
+
+
+def test_arc_consistency_runs_to_a_fixpoint():
+    # Root AC prunes nothing. Binding a=1 prunes b and d by forward checking; only
+    # revising b-c and then c-d (arcs a is not part of) shows that d is left empty.
+    eq = lambda s, t: s == t  # noqa: E731
+    domains = {v: [1, 2] for v in "abcd"}
+    constraints = [
+        (Pred(eq, name="ab"), ["a", "b"]),
+        (Pred(eq, name="bc"), ["b", "c"]),
+        (Pred(eq, name="cd"), ["c", "d"]),
+        (Pred(lambda a, d: not (a == 1 and d == 1), name="ad"), ["a", "d"]),
+    ]
+    ac = make_problem(domains, constraints, options_from(ordering="action", propagation="ac"))
+    assert ac.getSolution() == {v: 2 for v in "abcd"}
+    assert ac.getSolver().report.nodes == 5  # a=1, then a=2 straight to the solution
+    fc = make_problem(domains, constraints, options_from(ordering="action", propagation="pose-fc"))
+    assert fc.getSolution() == {v: 2 for v in "abcd"}
+    assert fc.getSolver().report.nodes == 7
+
+
+# -- preprocessing and failure reports -------------------------------------------------
+
+
+def test_node_consistency_removes_and_records():
+    even = Pred(lambda x: x % 2 == 0, name="even")
+    p = make_problem({"x": [1, 2, 3, 4], "y": [0, 1]}, [(even, ["x"])])
+    assert p.getSolution() == {"x": 2, "y": 0}
+    report = p.getSolver().report
+    assert report.removed == {"x": [(1, even), (3, even)]}
+    assert report.rejections == {"x": {even: 2}}
+    assert even.calls == [(1,), (2,), (3,), (4,)]  # once each, never again in search
+
+
+def test_without_preprocessing_unary_constraints_are_checked_in_search():
+    even = Pred(lambda x: x % 2 == 0, name="even")
+    p = make_problem({"x": [1, 2, 3, 4]}, [(even, ["x"])], options_from(preprocessing=False))
+    assert p.getSolution() == {"x": 2}
+    report = p.getSolver().report
+    assert report.removed == {}
+    assert even.calls == [(1,), (2,)]
+    assert report.nodes == 2
+
+
+def test_failure_by_a_unary_constraint():
+    big = Pred(lambda x: x > 10, name="big")
+    p = make_problem({"x": [1, 2, 3], "y": [1, 2]}, [(big, ["x"])])
+    assert p.getSolution() is None
+    report = p.getSolver().report
+    assert report.status == "infeasible" and report.nodes == 0
+    assert report.failure == Wipeout("x", (big,), "preprocessing", 0, {})
+    assert "big" in str(report.failure) and "x" in str(report.failure)
+
+
+def test_failure_by_a_forward_checking_wipeout():
+    lt = Pred(lambda x, y: x < y, name="lt")
+    gt = Pred(lambda x, y: x > y, name="gt")
+    p = make_problem({"x": [1, 2], "y": [1, 2]}, [(lt, ["x", "y"]), (gt, ["x", "y"])], PRESETS["lagriffoul"])
+    assert p.getSolution() is None
+    failure = p.getSolver().report.failure
+    assert failure.variable == "y" and failure.stage == "search" and failure.depth == 0
+    assert set(failure.constraints) == {lt, gt}
+    assert failure.assignment == {"x": 1}
+
+
+def test_failure_by_a_dead_end_names_the_rejecting_constraints_most_first():
+    # Path constraints are not forward checked: y's values are rejected one by one.
+    narrow = Pred(lambda x, y: y == 3, kind="path", name="narrow")
+    never = Pred(lambda x, y: False, kind="path", name="never")
+    domains = {"x": [1, 2], "y": [1, 2, 3]}
+    p = make_problem(domains, [(narrow, ["x", "y"]), (never, ["x", "y"])], PRESETS["lagriffoul"])
+    assert p.getSolution() is None
+    report = p.getSolver().report
+    assert report.failure == Wipeout("y", (narrow, never), "search", 1, {"x": 1})
+    assert report.failure.constraint is narrow
+    assert report.order == ["x", "y"]
+    assert report.backtracks == 3  # y under x=1, y under x=2, then x
+
+
+def test_failure_explanation_forgets_prunings_undone_by_backtracking():
+    # Under x=1, c1 prunes y=3 and z fails at depth 2; under x=2, y=3 is back and every
+    # value of y is rejected by p2 alone: that shallower dead end is the explanation.
+    c1 = Pred(lambda x, y: not (x == 1 and y == 3), name="c1")
+    p2 = Pred(lambda x, y: x != 2, kind="path", name="p2")
+    p3 = Pred(lambda x, z: x != 1, kind="path", name="p3")
+    domains = {"x": [1, 2], "y": [1, 2, 3], "z": [1]}
+    p = make_problem(domains, [(c1, ["x", "y"]), (p2, ["x", "y"]), (p3, ["x", "z"])], PRESETS["lagriffoul"])
+    assert p.getSolution() is None
+    assert p.getSolver().report.failure == Wipeout("y", (p2,), "search", 1, {"x": 2})
+
+
+def test_timeout():
+    # Pigeonhole: 6 variables, 5 values, all different; each call takes 2 ms.
+    names = [f"p{i}" for i in range(6)]
+    constraints = [(Pred(lambda a, b: a != b, kind="path", delay=0.002), list(pair))
+                   for pair in itertools.combinations(names, 2)]
+    p = make_problem({v: range(5) for v in names}, constraints, options_from(timeout=0.05))
+    start = time.monotonic()
+    assert p.getSolution() is None
+    assert time.monotonic() - start < 1.0
+    report = p.getSolver().report
+    assert report.status == "timeout" and report.failure is None and report.solution is None
+
+
+# -- variable ordering -----------------------------------------------------------------
+
+
+def test_paper_ordering_follows_priority_then_current_domain_size():
+    # a first by priority; binding it leaves c with one value and b with two, so MRV
+    # takes c before b although b is declared first; d has the lowest priority.
+    domains = {"d": [1, 2, 3], "b": [1, 2, 3], "c": [1, 2, 3], "a": [1, 2]}
+    constraints = [(Pred(lambda a, b: b != a, name="ab"), ["a", "b"]),
+                   (Pred(lambda a, c: c == a + 1, name="ac"), ["a", "c"])]
+    priority = {"a": (0, 0), "b": (1, 0), "c": (1, 0), "d": (2, 0)}
+    p = make_problem(domains, constraints, priority=priority)
+    assert p.getSolution() == {"d": 1, "b": 2, "c": 2, "a": 1}
+    assert p.getSolver().report.order == ["a", "c", "b", "d"]
+    # Without priorities, MRV alone picks a (two values) then c.
+    p = make_problem(domains, constraints)
+    p.getSolution()
+    assert p.getSolver().report.order[:2] == ["a", "c"]
+
+
+def test_priority_may_mix_ints_tuples_and_missing_entries():
+    p = make_problem({"x": [1], "y": [1], "z": [1]}, [], priority={"x": (1, 2), "y": 1})
+    p.getSolution()
+    assert p.getSolver().report.order == ["z", "y", "x"]  # z defaults to 0
+
+
+def test_action_ordering_is_static():
+    p = make_problem({"x": [1, 2, 3], "y": [1]}, [], options_from("lagriffoul"), action_index={"x": 0, "y": 1})
+    p.getSolution()
+    assert p.getSolver().report.order == ["x", "y"]
+
+
+def test_mrv_and_degree_orderings():
+    # hub is declared last, has the largest domain and the most constraints.
+    domains = {"s1": [1, 2], "s2": [1, 2, 3], "s3": [1, 2, 3], "hub": [1, 2, 3, 4]}
+    constraints = [(Pred(lambda a, b: a != b), [s, "hub"]) for s in ("s1", "s2", "s3")]
+    p = make_problem(domains, constraints, options_from(ordering="degree", propagation="none"))
+    p.getSolution()
+    assert p.getSolver().report.order[0] == "hub"
+    p = make_problem(domains, constraints, options_from(ordering="mrv", propagation="none"))
+    p.getSolution()
+    assert p.getSolver().report.order[0] == "s1"
+
+
+def test_random_ordering_is_seed_deterministic():
+    names = [f"v{i}" for i in range(8)]
+
+    def order(seed):
+        p = make_problem({v: [1] for v in names}, [], options_from(ordering="random", seed=seed))
+        p.getSolution()
+        return p.getSolver().report.order
+
+    expected = list(names)
+    random.Random(7).shuffle(expected)
+    assert order(7) == order(7) == expected
+    assert len({tuple(order(s)) for s in range(5)}) > 1
+
+
+# -- options ---------------------------------------------------------------------------
+
+
+def test_presets_and_options():
+    assert PRESETS["paper"] == SolverOptions()
+    assert PRESETS["lozano-perez"].ordering == "mrv" and PRESETS["lozano-perez"].propagation == "ac"
+    assert PRESETS["lagriffoul"].ordering == "action" and PRESETS["lagriffoul"].propagation == "pose-fc"
+    assert options_from("lagriffoul", seed=4) == SolverOptions(ordering="action", seed=4)
+    assert FeasibilitySolver("lozano-perez").options == PRESETS["lozano-perez"]
+    with pytest.raises(ValueError, match="unknown solver preset"):
+        options_from("nope")
+    with pytest.raises(ValueError, match="bad solver option"):
+        options_from(colour="red")
+    with pytest.raises(ValueError, match="unknown ordering"):
+        SolverOptions(ordering="alphabetic")
+    with pytest.raises(ValueError, match="unknown propagation"):
+        SolverOptions(propagation="gac")
+
+
+def test_unknown_constraint_kind_is_rejected():
+    odd = Pred(lambda x: True, kind="motion", name="odd")
+    p = make_problem({"x": [1]}, [(odd, ["x"])])
+    with pytest.raises(ValueError, match="kind 'motion'"):
+        p.getSolution()
+
+
+def test_report_is_a_fresh_dataclass_per_solve():
+    p = make_problem({"x": [1, 2]}, [])
+    p.getSolution()
+    first = p.getSolver().report
+    p.getSolution()
+    assert isinstance(first, SolveReport) and p.getSolver().report is not first
+    assert first.calls == {"pose": 0, "path": 0} and first.nodes == 1
