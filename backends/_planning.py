@@ -1,0 +1,264 @@
+"""OMPL helpers: SE(2) and joint-space planning for a validity function, then a dense re-check.
+
+Both planners follow the same recipe:
+
+1. The straight motion from start to goal is checked densely first. It needs no random
+   numbers at all, and most short motions (pre-grasp to grasp, a lift) pass it.
+2. Otherwise OMPL's RRT-Connect plans with the *planning* validity function (the backend
+   gives it a clearance margin) at a coarse resolution, without simplification: only
+   feasibility is asked, and the simplifier costs more than planning (NOTES).
+3. The returned path is interpolated at a fine resolution and every state re-checked with
+   the *dense* validity function (contact only). Discrete checking misses grazes (NOTES:
+   8 of 20 paths penetrated by 0.2-2 mm); a path that fails the re-check is planned again
+   while time remains.
+
+OMPL objects are created inside the functions and dropped on return: at module level
+they would outlive the interpreter's teardown and nanobind would print leak warnings.
+
+Random numbers and determinism
+------------------------------
+``ompl.util.RNG.setSeed`` seeds one process-wide seed generator, and only until the first
+OMPL ``RNG`` exists; from then on it refuses (and logs an error). Every sampler, nearest-
+neighbour structure and simplifier that OMPL creates takes its own seed as the *next*
+number of that generator. This implies that (a) a plan cannot be seeded per query: the
+k-th planner of a process gets the k-th seeds whatever we ask, and (b) a process that
+never calls ``setSeed`` seeds from the clock, so two runs differ. Hence
+:func:`seed_process` is called by every backend before it plans: the first call in a
+process fixes OMPL's seed from the backend's seed, so two processes started with the
+same seed that ask the same queries in the same order (the solver is deterministic) get
+the same paths and verdicts. Within a process, a path verdict can still depend on how
+many plans came before it; step 1 makes most verdicts independent of that, and the
+timeout is set far above typical planning times (tens of ms) so that a feasible query
+is found whatever seeds its planner gets.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+__all__ = ["PlanResult", "seed_process", "plan_se2", "plan_joints", "stable_seed",
+           "interpolate_se2", "interpolate_joints", "wrap_angle"]
+
+State = tuple[float, ...]
+Validity = Callable[[State], bool]
+
+# The seed OMPL's generator was given in this process (None: not yet). A plain int:
+# keeping an OMPL object here would leak at exit.
+_process_seed: int | None = None
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """A planning outcome: the checked path (states) or why there is none."""
+
+    path: tuple[State, ...] | None
+    reason: str = ""
+    direct: bool = False      # True when the straight motion was valid
+    attempts: int = 0         # OMPL solves run
+    seconds: float = 0.0
+
+    @property
+    def found(self) -> bool:
+        return self.path is not None
+
+
+def stable_seed(*parts) -> int:
+    """A 63-bit seed from the repr of ``parts``, the same in every process (Python's
+    ``hash()`` of a string is salted per process)."""
+    digest = hashlib.blake2b(repr(parts).encode(), digest_size=8).digest()
+    return int.from_bytes(digest, "big") >> 1
+
+
+def seed_process(seed: int) -> int:
+    """Seed OMPL's process-wide generator once, from ``seed``; returns the OMPL seed in
+    force (the first caller's). Later calls, with any seed, change nothing."""
+    global _process_seed
+    if _process_seed is not None:
+        return _process_seed
+    import ompl.util as ou
+
+    value = stable_seed("ompl", seed) % (2**31 - 1) + 1   # OMPL rejects 0
+    # If something else in the process created an OMPL RNG first, setSeed logs an error
+    # and does nothing; silence the log, there is nothing better to do then.
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        ou.RNG.setSeed(value)
+    finally:
+        ou.setLogLevel(level)
+    _process_seed = value
+    return value
+
+
+def wrap_angle(a: float) -> float:
+    """``a`` in [-pi, pi): OMPL's SO(2) bounds exclude pi itself (NOTES)."""
+    w = (a + math.pi) % (2 * math.pi) - math.pi
+    return -math.pi if w >= math.pi else w
+
+
+def interpolate_se2(a: State, b: State, step: float, radius: float) -> list[State]:
+    """States from ``a`` to ``b`` (both included), consecutive ones at most ``step``
+    apart in translation and in ``radius`` times the (shortest) yaw change."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    dyaw = wrap_angle(b[2] - a[2])
+    n = max(1, math.ceil(max(math.hypot(dx, dy), abs(dyaw) * radius) / step))
+    return [(a[0] + dx * i / n, a[1] + dy * i / n, wrap_angle(a[2] + dyaw * i / n)) for i in range(n + 1)]
+
+
+def interpolate_joints(a: State, b: State, step: float) -> list[State]:
+    """States from ``a`` to ``b`` (both included), no joint moving more than ``step``
+    between consecutive ones."""
+    n = max(1, math.ceil(max(abs(y - x) for x, y in zip(a, b)) / step))
+    return [tuple(x + (y - x) * i / n for x, y in zip(a, b)) for i in range(n + 1)]
+
+
+def _bisection_order(n: int) -> list[int]:
+    """Indices 0..n-1 coarse to fine (middle first), so a blocked motion fails early."""
+    order, seen = [], set()
+    stride = 1
+    while stride < n:
+        stride *= 2
+    while stride >= 1:
+        for i in range(stride // 2 if stride > 1 else 0, n, stride):
+            if i not in seen:
+                seen.add(i)
+                order.append(i)
+        stride //= 2
+    order.extend(i for i in range(n) if i not in seen)
+    return order
+
+
+def _all_valid(states: Sequence[State], valid: Validity) -> bool:
+    return all(valid(states[i]) for i in _bisection_order(len(states)))
+
+
+def _plan(space, to_state, from_state, valid: Validity, start: State, goal: State,
+          resolution: float, timeout: float):
+    """One RRT-Connect solve; the raw path (list of states) or None."""
+    import ompl.base as ob
+    import ompl.geometric as og
+    import ompl.util as ou
+
+    ou.setLogLevel(ou.LOG_WARN)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: bool(valid(from_state(s))))
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(resolution)
+    ss.setPlanner(og.RRTConnect(si))
+    s, g = space.allocState(), space.allocState()
+    to_state(s, start)
+    to_state(g, goal)
+    ss.setStartAndGoalStates(s, g)
+    ss.solve(timeout)
+    if not ss.haveExactSolutionPath():
+        return None
+    path = ss.getSolutionPath()
+    return [from_state(path.getState(i)) for i in range(path.getStateCount())]
+
+
+def _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
+         resolution, timeout, attempts) -> PlanResult:
+    t0 = time.perf_counter()
+    if _all_valid(densify(start, goal), dense_valid):
+        return PlanResult((start, goal), direct=True, seconds=time.perf_counter() - t0)
+    grazes = 0
+    tries = 0
+    while tries < attempts:
+        left = timeout - (time.perf_counter() - t0)
+        if left <= 0.0:
+            break
+        tries += 1
+        raw = _plan(space, to_state, from_state, valid, start, goal, resolution, left)
+        if raw is None:
+            break
+        dense = [raw[0]]
+        for a, b in zip(raw, raw[1:]):
+            dense.extend(densify(a, b)[1:])
+        if _all_valid(dense, dense_valid):
+            return PlanResult(tuple(raw), attempts=tries, seconds=time.perf_counter() - t0)
+        grazes += 1
+    spent = time.perf_counter() - t0
+    if grazes:
+        reason = f"every path found grazed an obstacle on dense re-check ({grazes} tries, {spent:.1f} s)"
+    else:
+        reason = f"no path found in {timeout:.1f} s"
+    return PlanResult(None, reason, attempts=tries, seconds=spent)
+
+
+def plan_se2(valid: Validity, start: State, goal: State,
+             bounds: tuple[float, float, float, float], *, timeout: float = 1.0,
+             dense_valid: Validity | None = None, step: float = 0.02, dense_step: float = 0.01,
+             radius: float = 0.5, attempts: int = 3) -> PlanResult:
+    """A path of (x, y, yaw) states from ``start`` to ``goal`` inside ``bounds``
+    (xmin, xmax, ymin, ymax).
+
+    ``valid`` decides states while planning (checked every ``step`` metres of motion,
+    a yaw change counting ``radius`` metres per radian); ``dense_valid`` (default
+    ``valid``) re-checks the result every ``dense_step``.
+    """
+    import ompl.base as ob
+
+    dense_valid = dense_valid or valid
+    start = (start[0], start[1], wrap_angle(start[2]))
+    goal = (goal[0], goal[1], wrap_angle(goal[2]))
+    space = ob.SE2StateSpace()
+    rb = ob.RealVectorBounds(2)
+    rb.setLow(0, bounds[0])
+    rb.setHigh(0, bounds[1])
+    rb.setLow(1, bounds[2])
+    rb.setHigh(1, bounds[3])
+    space.setBounds(rb)
+    # SE2 distance is |dxy| + 0.5 |dyaw|; the resolution is a fraction of the extent.
+    resolution = step / space.getMaximumExtent()
+
+    def to_state(s, v):
+        s.setXY(v[0], v[1])
+        s.setYaw(v[2])
+
+    def from_state(s):
+        return (s.getX(), s.getY(), s.getYaw())
+
+    def densify(a, b):
+        return interpolate_se2(a, b, dense_step, radius)
+
+    return _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
+                resolution, timeout, attempts)
+
+
+def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tuple[float, float]],
+                *, timeout: float = 1.0, dense_valid: Validity | None = None, step: float = 0.05,
+                dense_step: float = 0.01, attempts: int = 3) -> PlanResult:
+    """A path of joint configurations from ``start`` to ``goal`` inside ``limits``.
+
+    ``valid`` decides states while planning (checked every ``step`` radians of joint-space
+    distance); ``dense_valid`` (default ``valid``) re-checks the result with no joint
+    moving more than ``dense_step`` between checks.
+    """
+    import ompl.base as ob
+
+    dense_valid = dense_valid or valid
+    n = len(limits)
+    space = ob.RealVectorStateSpace(n)
+    rb = ob.RealVectorBounds(n)
+    for i, (lo, hi) in enumerate(limits):
+        rb.setLow(i, lo)
+        rb.setHigh(i, hi)
+    space.setBounds(rb)
+    resolution = step / space.getMaximumExtent()
+
+    def to_state(s, v):
+        for i in range(n):
+            s[i] = float(v[i])
+
+    def from_state(s):
+        return tuple(s[i] for i in range(n))
+
+    def densify(a, b):
+        return interpolate_joints(a, b, dense_step)
+
+    return _run(space, to_state, from_state, valid, dense_valid, tuple(start), tuple(goal), densify,
+                resolution, timeout, attempts)

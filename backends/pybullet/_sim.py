@@ -1,0 +1,553 @@
+"""PyBullet implementation of the simulator primitives (:mod:`skelcsp.backends._simulator`).
+
+One :class:`PyBulletSimulator` owns one DIRECT-mode physics client; every call passes its
+``physicsClientId``, so several simulators coexist in one process and nothing relies on
+PyBullet's implicit global client. The simulation is never stepped: bodies are placed
+with ``reset*`` calls and only collision queries are asked.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+import sys
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from skelcsp.geometry import Pose
+from skelcsp.schemas.robot import RobotDescription
+from skelcsp.schemas.scene import Body, Plane, Scene
+
+__all__ = ["PyBulletSimulator", "import_pybullet"]
+
+_pb = None
+
+
+def import_pybullet():
+    """Import pybullet with file descriptors 1 and 2 pointed at /dev/null.
+
+    pybullet's C extension prints "pybullet build time: ..." with C stdio when it is
+    imported (NOTES say stdout; the 3.2.7 wheel here writes it to stderr). ``--json``
+    needs a clean stdout and a CLI user needs no noise, so the import runs with both fds
+    redirected. C's buffers are flushed before the fds are restored, or a buffered line
+    would come out later, at exit. A failing import still raises its ImportError.
+    """
+    global _pb
+    if _pb is not None:
+        return _pb
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (AttributeError, ValueError):  # closed or replaced by a non-file
+            pass
+    try:
+        saved = [os.dup(1), os.dup(2)]
+    except OSError:  # no fd 1 or 2 at all (daemonised): nothing to protect
+        import pybullet
+
+        _pb = pybullet
+        return _pb
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        import pybullet
+
+        try:
+            ctypes.CDLL(None).fflush(None)
+        except (OSError, AttributeError):  # no libc symbol table: nothing buffered to lose
+            pass
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved + [devnull]:
+            os.close(fd)
+    _pb = pybullet
+    return _pb
+
+
+def _pybullet_data() -> Path:
+    import pybullet_data
+
+    return Path(pybullet_data.getDataPath())
+
+
+# Objects parked while held elsewhere or absent from the world: far below the floor and
+# apart from each other, so they touch nothing.
+_PARK_Z = -50.0
+
+# Table legs: square section, inset from the top's corners.
+_LEG = 0.04
+_LEG_INSET = 0.03
+
+
+@dataclass
+class _Arm:
+    joints: list[int]            # PyBullet joint indices of the arm, description order
+    limits: list[tuple[float, float]]
+    ee: int                      # link index of the end effector
+    axes: np.ndarray             # (n, 3) joint axes in their child link frames
+    prismatic: np.ndarray        # (n,) bool
+    fingers: list[int]
+    finger_open: list[float]
+
+
+@dataclass
+class _Robot:
+    name: str
+    desc: RobotDescription
+    arm_uid: int
+    box_uid: int | None
+    com_offset: tuple            # (pos, orn) of the URDF root's inertial frame
+    link_names: dict[int, str]   # link index (-1 = root) -> full name "robot/link"
+    arms: dict[str, _Arm] = field(default_factory=dict)
+    allowed: set[frozenset[str]] = field(default_factory=set)
+
+
+class PyBulletSimulator:
+    """Scene, robots and collision queries in one PyBullet DIRECT client."""
+
+    def __init__(self) -> None:
+        self._pb = import_pybullet()
+        self._client: int | None = None
+        self._names: dict[tuple[int, int], str] = {}   # (uid, link) -> name
+        self._uids: dict[str, int] = {}                # scene body name -> uid
+        self._robots: dict[str, _Robot] = {}
+        self._owner: dict[int, str] = {}               # uid -> robot name, for robot bodies
+        self._park: dict[str, tuple[float, float, float]] = {}
+        self._env_uids: list[int] = []                 # every uid, for distance queries
+
+    # -- building -------------------------------------------------------------------------
+    def load(self, scene: Scene, robots: dict[str, RobotDescription]) -> None:
+        """Build the scene: planes (top and legs as boxes), objects, obstacles, robots at
+        their initial poses with arms tucked and grippers open."""
+        pb = self._pb
+        if self._client is not None:
+            self.close()
+        self._client = pb.connect(pb.DIRECT)
+        cid = self._client
+        # No gravity, no stepping: the engine is used as a collision and kinematics library.
+        pb.setGravity(0, 0, 0, physicsClientId=cid)
+        for name, plane in scene.planes.items():
+            self._add(name, self._plane(plane))
+        for i, (name, body) in enumerate(scene.objects.items()):
+            # Movable objects get a mass: Bullet never reports contacts between two static
+            # (mass 0) bodies, and an object must be checked against tables and obstacles.
+            uid = self._body(body, mass=1.0)
+            self._add(name, uid)
+            self._park[name] = (1000.0 + 10.0 * i, 1000.0, _PARK_Z)
+            self.set_object_pose(name, Pose(scene.body_center(name), _yaw_quat(body.yaw)))
+        for name, body in scene.obstacles.items():
+            uid = self._body(body, mass=0.0)
+            self._add(name, uid)
+            pb.resetBasePositionAndOrientation(uid, scene.body_center(name), _yaw_quat(body.yaw),
+                                               physicsClientId=cid)
+        for rname, rscene in scene.robots.items():
+            self._load_robot(rname, robots[rname])
+            self.set_base(rname, Pose.from_xy_yaw(*rscene.base))
+            for hand, h in robots[rname].hands.items():
+                self.set_arm(rname, hand, h.tuck)
+
+    def _add(self, name: str, uid: int) -> None:
+        pb = self._pb
+        self._uids[name] = uid
+        for link in range(-1, pb.getNumJoints(uid, physicsClientId=self._client)):
+            self._names[(uid, link)] = name
+        self._env_uids.append(uid)
+
+    def _plane(self, plane: Plane) -> int:
+        pb, cid = self._pb, self._client
+        sx, sy = plane.size
+        t = plane.thickness
+        halves = [[sx / 2, sy / 2, t / 2]]
+        frames = [[0.0, 0.0, plane.height - t / 2]]
+        if plane.legs:
+            leg_h = plane.height - t
+            if leg_h > 0:
+                ox, oy = sx / 2 - _LEG_INSET - _LEG / 2, sy / 2 - _LEG_INSET - _LEG / 2
+                for kx in (-1, 1):
+                    for ky in (-1, 1):
+                        halves.append([_LEG / 2, _LEG / 2, leg_h / 2])
+                        frames.append([kx * ox, ky * oy, leg_h / 2])
+        col = pb.createCollisionShapeArray([pb.GEOM_BOX] * len(halves), halfExtents=halves,
+                                           collisionFramePositions=frames, physicsClientId=cid)
+        return pb.createMultiBody(0.0, col, -1, [plane.center[0], plane.center[1], 0.0],
+                                  _yaw_quat(plane.yaw), physicsClientId=cid)
+
+    def _body(self, body: Body, mass: float) -> int:
+        pb, cid = self._pb, self._client
+        if body.shape == "box":
+            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[s / 2 for s in body.size],
+                                          physicsClientId=cid)
+        else:
+            col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=body.size[0] / 2,
+                                          height=body.size[1], physicsClientId=cid)
+        return pb.createMultiBody(mass, col, -1, [0.0, 0.0, 0.0], physicsClientId=cid)
+
+    def _urdf_path(self, desc: RobotDescription) -> Path:
+        src = desc.urdf
+        if src.package in (None, ""):
+            path = Path(src.path)
+            if not path.is_absolute() and desc.source:
+                path = Path(desc.source).parent / path
+            return path
+        if src.package == "pybullet_data":
+            return _pybullet_data() / src.path
+        root = resources.files(src.package.replace("-", "_"))
+        return Path(str(root)) / src.path
+
+    def _load_robot(self, rname: str, desc: RobotDescription) -> None:
+        pb, cid = self._pb, self._client
+        path = self._urdf_path(desc)
+        if desc.urdf.package_dirs:
+            for folder in desc.urdf.package_dirs.values():
+                pb.setAdditionalSearchPath(str(path.parent / folder), physicsClientId=cid)
+        # useFixedBase=False on purpose: the root link of a fixed-base multibody is static,
+        # and Bullet skips static-static pairs, so the arm's root would never be reported
+        # touching a table or an obstacle. The simulation is never stepped, so a free base
+        # stays where it is put. URDF_USE_SELF_COLLISION checks every non-parent link pair;
+        # the pairs that touch by design are filtered by name (NOTES: the EXCLUDE_ALL_PARENTS
+        # flag would leave only finger-finger checked).
+        uid = pb.loadURDF(str(path), useFixedBase=False, flags=pb.URDF_USE_SELF_COLLISION,
+                          physicsClientId=cid)
+        # resetBasePositionAndOrientation places the root's centre of mass, not its URDF
+        # frame (NOTES: 5 cm on the Panda); remember the offset to compose with.
+        com = pb.getDynamicsInfo(uid, -1, physicsClientId=cid)[3:5]
+        root_name = pb.getBodyInfo(uid, physicsClientId=cid)[0].decode()
+        link_names = {-1: f"{rname}/{root_name}"}
+        by_link: dict[str, int] = {root_name: -1}
+        by_joint: dict[str, int] = {}
+        parent: dict[int, int] = {}
+        has_shape: dict[int, bool] = {}
+        n = pb.getNumJoints(uid, physicsClientId=cid)
+        for j in range(n):
+            info = pb.getJointInfo(uid, j, physicsClientId=cid)
+            lname = info[12].decode()
+            link_names[j] = f"{rname}/{lname}"
+            by_link[lname] = j
+            by_joint[info[1].decode()] = j
+            parent[j] = info[16]
+        for link in range(-1, n):
+            has_shape[link] = bool(pb.getCollisionShapeData(uid, link, physicsClientId=cid))
+        box_uid = None
+        if not desc.base.urdf_is_base:
+            half = [s / 2 for s in desc.base.size]
+            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+            # A mass for the same reason as the objects: a static base box would never be
+            # reported touching a static table.
+            box_uid = pb.createMultiBody(1.0, col, -1, [0.0, 0.0, half[2]], physicsClientId=cid)
+        robot = _Robot(rname, desc, uid, box_uid, com, link_names)
+        for link, full in link_names.items():
+            self._names[(uid, link)] = full
+        self._owner[uid] = rname
+        self._env_uids.append(uid)
+        if box_uid is not None:
+            self._names[(box_uid, -1)] = f"{rname}/base"
+            self._owner[box_uid] = rname
+            self._env_uids.append(box_uid)
+            robot.allowed.add(frozenset({f"{rname}/base", link_names[-1]}))
+        # Adjacent links never count: a link and its nearest ancestor that has collision
+        # geometry (the Panda's link7 and hand are joined through the shapeless link8).
+        for link in range(n):
+            if not has_shape[link]:
+                continue
+            up = parent[link]
+            while up != -1 and not has_shape[up]:
+                up = parent[up]
+            robot.allowed.add(frozenset({link_names[link], link_names[up]}))
+        for a, b in desc.allowed_collisions:
+            for x in (a, b):
+                if x != "base" and x not in by_link:
+                    raise ValueError(f"robot {desc.name!r}: allowed_collisions names unknown link {x!r}")
+            robot.allowed.add(frozenset({f"{rname}/{a}", f"{rname}/{b}"}))
+        for jname, value in desc.fixed_joints.items():
+            if jname not in by_joint:
+                raise ValueError(f"robot {desc.name!r}: fixed joint {jname!r} is not in the URDF")
+            pb.resetJointState(uid, by_joint[jname], value, physicsClientId=cid)
+        for hname, hand in desc.hands.items():
+            missing = [j for j in hand.arm_joints + hand.finger_joints if j not in by_joint]
+            if missing or hand.end_effector not in by_link:
+                what = missing or [hand.end_effector]
+                raise ValueError(f"robot {desc.name!r} hand {hname!r}: {', '.join(what)} not in the URDF")
+            joints = [by_joint[j] for j in hand.arm_joints]
+            limits, axes, prism = [], [], []
+            for j in joints:
+                info = pb.getJointInfo(uid, j, physicsClientId=cid)
+                lo, hi = info[8], info[9]
+                if hi < lo:  # continuous joint: PyBullet reports no limits
+                    lo, hi = -math.pi, math.pi
+                limits.append((lo, hi))
+                axes.append(info[13])
+                prism.append(info[2] == pb.JOINT_PRISMATIC)
+            fingers = [by_joint[j] for j in hand.finger_joints]
+            arm = _Arm(joints, limits, by_link[hand.end_effector], np.asarray(axes, float),
+                       np.asarray(prism, bool), fingers, list(hand.finger_open))
+            for j, v in zip(fingers, hand.finger_open):
+                pb.resetJointState(uid, j, v, physicsClientId=cid)
+            robot.arms[hname] = arm
+        self._robots[rname] = robot
+
+    def close(self) -> None:
+        """Free the engine. Idempotent."""
+        if self._client is not None:
+            try:
+                self._pb.disconnect(physicsClientId=self._client)
+            except Exception:  # already disconnected (server gone): nothing left to free
+                pass
+            self._client = None
+
+    def __del__(self):
+        self.close()
+
+    # -- robot state ----------------------------------------------------------------------
+    def set_base(self, robot: str, base: Pose) -> None:
+        """Put the robot's base frame (on the floor) at ``base``."""
+        pb, cid = self._pb, self._client
+        r = self._robots[robot]
+        b = r.desc.base
+        if r.box_uid is not None:
+            p, q = pb.multiplyTransforms(base.xyz, base.quat, (0.0, 0.0, b.size[2] / 2), (0, 0, 0, 1))
+            pb.resetBasePositionAndOrientation(r.box_uid, p, q, physicsClientId=cid)
+        p, q = pb.multiplyTransforms(base.xyz, base.quat, b.mount, _yaw_quat(b.mount_yaw))
+        p, q = pb.multiplyTransforms(p, q, r.com_offset[0], r.com_offset[1])
+        pb.resetBasePositionAndOrientation(r.arm_uid, p, q, physicsClientId=cid)
+
+    def set_arm(self, robot: str, hand: str, q: Sequence[float]) -> None:
+        """Set the hand's arm joints (in the description's order)."""
+        r = self._robots[robot]
+        arm = r.arms[hand]
+        self._pb.resetJointStatesMultiDof(r.arm_uid, arm.joints, [[float(v)] for v in q],
+                                          physicsClientId=self._client)
+
+    def arm_limits(self, robot: str, hand: str) -> list[tuple[float, float]]:
+        """Joint limits of the hand's arm joints."""
+        return list(self._robots[robot].arms[hand].limits)
+
+    def end_effector(self, robot: str, hand: str) -> Pose:
+        """World pose of the hand's end-effector frame (forward kinematics)."""
+        p, q = self._ee(robot, hand)
+        return Pose(tuple(p), tuple(q))
+
+    def _ee(self, robot: str, hand: str):
+        r = self._robots[robot]
+        # Index 4/5 is the URDF link frame; 0/1 would be the link's centre of mass.
+        s = self._pb.getLinkState(r.arm_uid, r.arms[hand].ee, computeForwardKinematics=True,
+                                  physicsClientId=self._client)
+        return s[4], s[5]
+
+    def arm_config(self, robot: str, hand: str) -> tuple[float, ...]:
+        """The hand's arm joints as they are now."""
+        r = self._robots[robot]
+        states = self._pb.getJointStates(r.arm_uid, r.arms[hand].joints, physicsClientId=self._client)
+        return tuple(s[0] for s in states)
+
+    def solve_ik(self, robot: str, hand: str, target: Pose, rng, restarts: int = 10,
+                 tolerance: tuple[float, float] = (1e-3, 1e-2)):
+        """An arm configuration putting the end effector at ``target`` (world), moving only
+        the hand's arm joints, within joint limits, verified by forward kinematics to
+        ``tolerance`` (1 mm, 0.01 rad); None if none is found.
+
+        The first attempt starts from the arm's current configuration, each of the
+        ``restarts`` others from a configuration drawn from ``rng`` (a ``random.Random``).
+        Leaves the arm at the solution (or wherever the last attempt ended).
+
+        Damped least squares on the geometric Jacobian of the arm joints only, built from
+        the joint axes in world coordinates: PyBullet's ``calculateInverseKinematics``
+        moves every movable joint of the body (NOTES: on a PR2 it moves the torso and the
+        other arm) and ignores joint limits unless asked for null-space IK.
+        """
+        r = self._robots[robot]
+        arm = r.arms[hand]
+        lo = np.array([a for a, _ in arm.limits])
+        hi = np.array([b for _, b in arm.limits])
+        tp = np.asarray(target.xyz, float)
+        tr = target.rotation()
+        starts = [np.asarray(self.arm_config(robot, hand), float)]
+        for _ in range(restarts):
+            starts.append(np.array([rng.uniform(a, b) for a, b in arm.limits]))
+        for q0 in starts:
+            q = self._dls(r, arm, np.clip(q0, lo, hi), tp, tr, lo, hi, tolerance)
+            if q is not None:
+                return tuple(float(v) for v in _wrap_into(q, lo, hi))
+        return None
+
+    def _dls(self, r: _Robot, arm: _Arm, q, tp, tr, lo, hi, tol, iters: int = 40):
+        pb, cid = self._pb, self._client
+        uid = r.arm_uid
+        links = arm.joints  # in PyBullet the child link of joint j has index j
+        stall_ref = None
+        for it in range(iters):
+            pb.resetJointStatesMultiDof(uid, links, [[v] for v in q], physicsClientId=cid)
+            states = pb.getLinkStates(uid, links + [arm.ee], computeForwardKinematics=True,
+                                      physicsClientId=cid)
+            ee = states[-1]
+            p = np.asarray(ee[4])
+            rot = _rotation(ee[5])
+            ep = tp - p
+            er = _rotation_error(rot, tr)
+            npos, nrot = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
+            if npos < tol[0] and nrot < tol[1]:
+                return q
+            norm = npos + 0.3 * nrot
+            # Give up on an attempt that stopped converging (a joint-limit corner or a
+            # singularity): a fresh restart is cheaper than more iterations here.
+            if it % 8 == 0:
+                if stall_ref is not None and norm > 0.8 * stall_ref:
+                    return None
+                stall_ref = norm
+            jac = np.empty((6, len(links)))
+            for k, s in enumerate(states[:-1]):
+                axis = _rotation(s[5]) @ arm.axes[k]
+                if arm.prismatic[k]:
+                    jac[:3, k] = axis
+                    jac[3:, k] = 0.0
+                else:
+                    jac[:3, k] = np.cross(axis, p - np.asarray(s[4]))
+                    jac[3:, k] = axis
+            err = np.concatenate([ep, er])
+            lam = 0.01 + 0.1 * min(norm, 1.0)
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + (lam * lam) * np.eye(6), err)
+            big = float(np.abs(dq).max())
+            if big > 0.4:
+                dq *= 0.4 / big
+            q = np.clip(q + dq, lo, hi)
+        return None
+
+    # -- world state ----------------------------------------------------------------------
+    def set_object_pose(self, name: str, pose: Pose | None) -> None:
+        """Move a movable object (its centre) to ``pose``; None parks it out of the way."""
+        if pose is None:
+            xyz, quat = self._park[name], (0.0, 0.0, 0.0, 1.0)
+        else:
+            xyz, quat = pose.xyz, pose.quat
+        self._pb.resetBasePositionAndOrientation(self._uids[name], xyz, quat, physicsClientId=self._client)
+
+    def collisions(self, bodies: Sequence[str] | None = None, margin: float = 0.0,
+                   ignore: frozenset[frozenset[str]] = frozenset()) -> list[tuple[str, str]]:
+        """Named pairs closer than ``margin`` (touching or penetrating when 0), among pairs
+        that involve at least one of ``bodies`` (robot names count for all their links;
+        None: every pair). Self-collisions of a robot count, except the pairs its
+        description allows and adjacent links. Pairs in ``ignore`` are skipped.
+
+        Penetration comes from one ``performCollisionDetection`` (it reports contacts at
+        distance <= 0 only). With ``margin > 0`` the pairs of the given bodies with every
+        other body are also asked ``getClosestPoints(distance=margin)``; self pairs keep
+        the contact test, because links of one arm sit millimetres apart by design.
+        """
+        pb, cid = self._pb, self._client
+        names = self._names
+        sel = None if bodies is None else self._select(bodies)
+        found: set[tuple[str, str]] = set()
+        pb.performCollisionDetection(physicsClientId=cid)
+        for cp in pb.getContactPoints(physicsClientId=cid):
+            if cp[8] > 0.0:
+                continue
+            a, b = (cp[1], cp[3]), (cp[2], cp[4])
+            if sel is not None and not (self._in(a, sel) or self._in(b, sel)):
+                continue
+            self._keep(names[a], names[b], ignore, found)
+        if margin > 0.0:
+            uids = self._env_uids if sel is None else sorted({u for u, _ in sel[1]} | set(sel[0]))
+            for ua in uids:
+                owner = self._owner.get(ua)
+                for ub in self._env_uids:
+                    if ub == ua or (owner is not None and self._owner.get(ub) == owner):
+                        continue
+                    for pt in pb.getClosestPoints(ua, ub, margin, physicsClientId=cid):
+                        if pt[8] >= margin:
+                            continue
+                        a, b = (pt[1], pt[3]), (pt[2], pt[4])
+                        if sel is not None and not (self._in(a, sel) or self._in(b, sel)):
+                            continue
+                        self._keep(names[a], names[b], ignore, found)
+        return sorted(found)
+
+    def _select(self, bodies: Sequence[str]):
+        """(whole uids, (uid, link) pairs) named by ``bodies``."""
+        whole: set[int] = set()
+        links: set[tuple[int, int]] = set()
+        for name in bodies:
+            if name in self._robots:
+                r = self._robots[name]
+                whole.add(r.arm_uid)
+                if r.box_uid is not None:
+                    whole.add(r.box_uid)
+            elif name in self._uids:
+                whole.add(self._uids[name])
+            else:
+                hit = [k for k, v in self._names.items() if v == name]
+                if not hit:
+                    raise KeyError(f"no collision body named {name!r}")
+                links.update(hit)
+        return whole, links
+
+    @staticmethod
+    def _in(key: tuple[int, int], sel) -> bool:
+        return key[0] in sel[0] or key in sel[1]
+
+    def _keep(self, na: str, nb: str, ignore, found: set) -> None:
+        if na == nb:
+            return
+        pair = frozenset((na, nb))
+        if pair in ignore:
+            return
+        ra, rb = na.split("/", 1)[0], nb.split("/", 1)[0]
+        if ra == rb and ra in self._robots and pair in self._robots[ra].allowed:
+            return
+        found.add((na, nb) if na < nb else (nb, na))
+
+    # -- extras used by the PyBullet backend ------------------------------------------------
+    def robot_names(self, robot: str) -> list[str]:
+        """Names of the robot's collision bodies."""
+        r = self._robots[robot]
+        out = list(r.link_names.values())
+        if r.box_uid is not None:
+            out.append(f"{robot}/base")
+        return out
+
+
+def _yaw_quat(yaw: float) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def _rotation(q) -> np.ndarray:
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Axis-angle vector (world frame) rotating ``current`` onto ``target``."""
+    r = target @ current.T
+    cos = max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0))
+    angle = math.acos(cos)
+    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    s = np.linalg.norm(v)
+    if s < 1e-9:
+        if angle < 1e-6:
+            return np.zeros(3)
+        # 180 degrees: the axis is the eigenvector of r for eigenvalue 1.
+        w, vecs = np.linalg.eigh((r + r.T) / 2)
+        return vecs[:, int(np.argmax(w))] * angle
+    return v / s * angle
+
+
+def _wrap_into(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Each angle moved by whole turns to the value nearest zero inside its limits."""
+    out = np.array(q, float)
+    for i in range(len(out)):
+        best = out[i]
+        for k in (-2, -1, 1, 2):
+            v = out[i] + 2 * math.pi * k
+            if lo[i] <= v <= hi[i] and abs(v) < abs(best):
+                best = v
+        out[i] = best
+    return out
