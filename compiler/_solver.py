@@ -3,8 +3,8 @@
 :class:`FeasibilitySolver` is a python-constraint ``Solver``: hand it to
 ``constraint.Problem`` and call ``getSolution()``. One search does, in order:
 
-1. **node consistency** (section 4.2): every unary constraint is checked on every value of
-   its variable; failing values are dropped and recorded;
+1. **node consistency** (section 4.2): every unary pose constraint is checked on every
+   value of its variable; failing values are dropped and recorded;
 2. **backtracking** (Algorithm 1) with a dynamic variable ordering (section 4.3.1) and,
    when a value is bound, the constraints now fully bound checked pose-first, path-last
    (section 4.3.2);
@@ -60,7 +60,10 @@ class SolverOptions:
       ``ac``: arc consistency maintained over pose constraints;
       ``none``: only check constraints once all their variables are bound.
     * ``preprocessing``: node consistency with unary constraints before search; off, they
-      are checked in search like any other constraint.
+      are checked in search like any other constraint. Like propagation, it prunes with
+      pose constraints only, except with ``propagation="fc"``: a unary path constraint
+      (``validBasePath(Binit, Breach)``) would otherwise plan a motion to every candidate
+      instead of to the few that reach search.
     * ``constraint_ordering``: check pose constraints before path constraints.
     * ``seed``: for ``ordering="random"``.
     * ``timeout``: wall-clock seconds for the whole solve, or ``None``.
@@ -304,14 +307,20 @@ class _Search:
                 per_var[v].setdefault(e.index, e)
 
         pose_first = self.options.constraint_ordering
-        self.unary = [e for e in self.entries if len(e.scope) == 1]
+        # The constraints that may prune values not yet bound: pose constraints (section
+        # 4.4), or every constraint when the user asks for full forward checking.
+        pruning = KINDS if self.options.propagation == "fc" else ("pose",)
+        self.unary = []
+        if self.options.preprocessing:
+            self.unary = [e for e in self.entries if len(e.scope) == 1 and e.kind in pruning]
         if pose_first:
             self.unary.sort(key=_kind_rank)  # stable: keeps order within a kind
-        # What search checks and propagates; with preprocessing on, unary constraints are
-        # done before search and never looked at again.
+        # What search checks and propagates. Preprocessed constraints are never looked at
+        # again.
+        preprocessed = {e.index for e in self.unary}
         self.checks: dict[Hashable, list[_Entry]] = {}
         for v in self.variables:
-            entries = [e for e in per_var[v].values() if len(e.scope) > 1 or not self.options.preprocessing]
+            entries = [e for e in per_var[v].values() if e.index not in preprocessed]
             if pose_first:
                 entries.sort(key=_kind_rank)
             self.checks[v] = entries
@@ -323,7 +332,7 @@ class _Search:
             self.deadline = start + self.options.timeout
         found = 0
         try:
-            if self.options.preprocessing and not self._preprocess():
+            if not self._preprocess():
                 self._finish("infeasible", start)
                 return
             if self.options.propagation == "ac" and not self._initial_arc_consistency():

@@ -323,6 +323,20 @@ def test_node_consistency_removes_and_records():
     assert even.calls == [(1,), (2,), (3,), (4,)]  # once each, never again in search
 
 
+@pytest.mark.parametrize("propagation", ["pose-fc", "ac", "none", "fc"])
+def test_unary_path_constraints_are_preprocessed_only_with_full_forward_checking(propagation):
+    # validBasePath(Binit, Breach) is unary: planning to every candidate up front would
+    # waste the path checks that pose-first pruning saves.
+    even = Pred(lambda x: x % 2 == 0, kind="path", name="even")
+    p = make_problem({"x": [1, 2, 3, 4]}, [(even, ["x"])], options_from(propagation=propagation))
+    assert p.getSolution() == {"x": 2}
+    removed = p.getSolver().report.removed
+    if propagation == "fc":
+        assert even.calls == [(1,), (2,), (3,), (4,)] and removed == {"x": [(1, even), (3, even)]}
+    else:
+        assert even.calls == [(1,), (2,)] and removed == {}
+
+
 def test_without_preprocessing_unary_constraints_are_checked_in_search():
     even = Pred(lambda x: x % 2 == 0, name="even")
     p = make_problem({"x": [1, 2, 3, 4]}, [(even, ["x"])], options_from(preprocessing=False))
