@@ -17,7 +17,7 @@ from skelcsp.schemas.load import LoadedDomain, builtin, load_domain, load_scene
 from skelcsp.schemas.scene import Scene
 from skelcsp.schemas.skeleton import Skeleton, load_skeleton
 
-__all__ = ["CompiledProblem", "Result", "compile_skeleton", "check", "load_robots"]
+__all__ = ["CompiledProblem", "Result", "compile_skeleton", "check", "verify", "load_robots"]
 
 
 def load_robots(scene: Scene) -> dict:
@@ -89,6 +89,7 @@ class Result:
     stats: dict = field(default_factory=dict)
     reason: str | None = None
     details: list = field(default_factory=list)
+    solution: dict | None = field(default=None, repr=False)   # variable -> PoseCandidate
 
     def to_dict(self) -> dict:
         return {"status": self.status, "bindings": self.bindings, "order": self.order,
@@ -128,7 +129,9 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
             pose = resolve(name, solution, model)
             bindings[name] = {"type": model.variables[name].type, **pose.to_dict(),
                               "candidate": solution[name].note}
-        return Result("feasible", bindings, list(report.order), stats)
+        result = Result("feasible", bindings, list(report.order), stats)
+        result.solution = dict(solution)
+        return result
     status = "timeout" if report.status == "timeout" else "infeasible"
     reason, details = explain(report, problem, model) if status == "infeasible" else (
         f"no answer within the {options.timeout} s timeout", [])
@@ -165,3 +168,28 @@ def explain(report, problem, model: CSPModel) -> tuple[str, list[str]]:
         head = f"no candidate of {var} satisfies {labels}" + (f" given {bound}" if bound else "")
     details = [f"{n}x {r}" for r, n in reasons.most_common()]
     return head, details
+
+
+@dataclass
+class Disagreement:
+    constraint: str
+    verdicts: dict            # backend name -> {"holds", "reason"}
+
+
+def verify(compiled: CompiledProblem, bindings: dict, backends: dict) -> tuple[int, list[Disagreement]]:
+    """Re-check every constraint of a solution on each backend; list where they differ.
+
+    ``bindings`` maps each variable to its PoseCandidate (a solution); ``backends`` maps a
+    name to a backend instance. Returns the number of constraints checked and the
+    disagreements, each with every backend's verdict and reason.
+    """
+    model = compiled.model
+    caches = {name: PredicateCache(b) for name, b in backends.items()}
+    disagreements = []
+    for spec in model.constraints:
+        verdicts = {name: PredicateConstraint(spec, model, cache).evaluate(bindings)
+                    for name, cache in caches.items()}
+        if len({v.holds for v in verdicts.values()}) > 1:
+            disagreements.append(Disagreement(spec.label, {n: {"holds": v.holds, "reason": v.reason}
+                                                           for n, v in verdicts.items()}))
+    return len(model.constraints), disagreements

@@ -132,6 +132,7 @@ class _Builder:
         self.variables: dict[str, Variable] = {}
         self.constraints: list[ConstraintSpec] = []
         self.state: set[Atom] = set()
+        self.broken = False
         self._initial_state()
 
     # -- initial state ------------------------------------------------------------------
@@ -158,7 +159,11 @@ class _Builder:
     # -- the run ----------------------------------------------------------------------------
     def run(self) -> CSPModel:
         for i, step in enumerate(self.skeleton.steps):
+            before = len(self.problems)
             self._step(i, step)
+            # After a broken step the state is unknown: later steps get their names and
+            # arities checked, not their state preconditions (which would only echo it).
+            self.broken = self.broken or len(self.problems) > before
         if not self.problems:
             self._sample_domains()
         if self.problems:
@@ -187,7 +192,7 @@ class _Builder:
             value = self._bind_arg(i, step, field, aname, pname, ptype, arg)
             ok &= value is not None
             binding[pname] = value
-        if not ok:
+        if not ok or self.broken:
             return
         types = self.loaded.variable_types[aname]
         if not self._match_state(step, field, schema, binding, types):
@@ -244,7 +249,7 @@ class _Builder:
                 related = sorted(str(s) for s in self.state if s.predicate == atom.predicate)
                 self.problems.append(step.problem(
                     field, f"precondition {shown} of {step.action} does not hold here",
-                    f"the state has {', '.join(related)}" if related else f"nothing is {atom.predicate} now"))
+                    f"the state has {', '.join(related)}" if related else f"no {atom.predicate} fact holds now"))
                 ok = False
                 continue
             if len(matches) > 1 and any(p is None for p in pattern):

@@ -83,6 +83,15 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON only")
     _add_solver(p)
 
+    p = sub.add_parser("verify", help="solve on one backend, re-check the solution on another")
+    _add_inputs(p)
+    p.add_argument("--backend", default="pybullet", help="backend that solves (default: pybullet)")
+    p.add_argument("--against", default="dart", help="backend that re-checks (default: dart)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timeout", type=float, default=None)
+    p.add_argument("--json", action="store_true")
+    _add_solver(p)
+
     p = sub.add_parser("compile", help="show the CSP a skeleton compiles to")
     _add_inputs(p)
     p.add_argument("--json", action="store_true")
@@ -134,6 +143,40 @@ def _cmd_check(args) -> int:
     else:
         _print_result(result, args.backend)
     return {"feasible": EXIT_FEASIBLE, "infeasible": EXIT_INFEASIBLE, "timeout": EXIT_TIMEOUT}[result.status]
+
+
+def _cmd_verify(args) -> int:
+    from skelcsp.compiler import check, compile_skeleton, verify
+    from skelcsp.plugins import load_backend
+
+    options = _options(args)
+    compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
+    with _stdout_to_stderr(args.json):
+        classes = {name: load_backend(name) for name in (args.backend, args.against)}
+        backends = {name: cls(compiled.scene, compiled.model.robots, seed=args.seed) for name, cls in classes.items()}
+        try:
+            result = check(compiled, backends[args.backend], options)
+            checked, disagreements = (verify(compiled, result.solution, backends)
+                                      if result.status == "feasible" else (0, []))
+        finally:
+            for b in backends.values():
+                b.close()
+    out = {"status": result.status, "solved_on": args.backend, "checked_on": args.against,
+           "constraints": checked, "disagreements": [d.__dict__ for d in disagreements]}
+    if args.json:
+        print(json.dumps(out, indent=2))
+    elif result.status != "feasible":
+        print(f"{args.backend} found no solution ({result.status}): nothing to cross-check")
+    else:
+        print(f"solved on {args.backend}, re-checked {checked} constraints on {args.against}: "
+              f"{checked - len(disagreements)} agree, {len(disagreements)} disagree")
+        for d in disagreements:
+            print(f"  {d.constraint}")
+            for name, v in d.verdicts.items():
+                print(f"    {name:<10} {'holds' if v['holds'] else 'fails'}  {v['reason']}")
+    if result.status != "feasible":
+        return EXIT_TIMEOUT if result.status == "timeout" else EXIT_INFEASIBLE
+    return 0 if not disagreements else EXIT_INFEASIBLE
 
 
 def _print_result(result, backend: str) -> None:
@@ -266,7 +309,7 @@ def _cmd_list(group: str):
     return run
 
 
-_COMMANDS = {"check": _cmd_check, "compile": _cmd_compile, "validate": _cmd_validate,
+_COMMANDS = {"check": _cmd_check, "verify": _cmd_verify, "compile": _cmd_compile, "validate": _cmd_validate,
              "schema": _cmd_schema, "backends": _cmd_list("skelcsp.backends"),
              "robots": _cmd_list("skelcsp.robots")}
 

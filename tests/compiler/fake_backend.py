@@ -43,3 +43,26 @@ class FakeBackend:
                 return self._base_free(kwargs["base"])
             return Verdict.ok()
         return call
+
+
+def fake_robot():
+    """A one-hand robot description; the fake backend never loads its URDF."""
+    from skelcsp.schemas import RobotDescription
+
+    return RobotDescription(
+        name="fake", urdf={"path": "unused.urdf"}, base={"size": (0.5, 0.5, 0.3), "mount": (0, 0, 0.3)},
+        hands={"gripper": {"arm_joints": ["j1"], "end_effector": "ee", "opening": 0.08, "tuck": [0.0]}},
+        reach_radius=0.85)
+
+
+def compile_fake(skeleton="examples/table2.yaml", scene="examples/table2-scene.yaml"):
+    """Compile a shipped skeleton and scene against the fake robot."""
+    from skelcsp.compiler._check import CompiledProblem
+    from skelcsp.compiler._compile import build_model
+    from skelcsp.schemas.load import builtin, load_domain, load_scene
+    from skelcsp.schemas.skeleton import load_skeleton
+
+    sc = load_scene(builtin(scene))
+    domain = load_domain()
+    model = build_model(domain, sc, load_skeleton(builtin(skeleton)), {r: fake_robot() for r in sc.robots})
+    return CompiledProblem(model, sc, domain)

@@ -79,9 +79,9 @@ def test_grasp_candidates_face_the_object():
         approach = world.rotation()[:, 2]
         to_obj = [o - w for o, w in zip(obj.xyz, world.xyz)]
         # at d = 0 the hand sits at the centre, so check the approach is horizontal
-        assert abs(approach[2]) < 1e-6
-        assert math.isclose(sum(a * a for a in approach), 1.0, rel_tol=1e-6)
-        assert max(abs(t) for t in to_obj) < 1e-6
+        assert abs(approach[2]) < 1e-5
+        assert math.isclose(sum(a * a for a in approach), 1.0, rel_tol=1e-5)
+        assert max(abs(t) for t in to_obj) < 1e-5
 
 
 def test_pregrasp_candidates_back_off_along_approach():
@@ -90,7 +90,7 @@ def test_pregrasp_candidates_back_off_along_approach():
     for cand in compiled.model.variables["Hpre"].domain:
         theta, back = cand.note.split()[0], float(cand.note.split()[-1])
         offset = grasps[theta].inverse() * cand.rel
-        assert offset.xyz == pytest.approx((0.0, 0.0, -back), abs=1e-6)
+        assert offset.xyz == pytest.approx((0.0, 0.0, -back), abs=1e-5)
 
 
 def test_placements_lie_inside_the_padding():

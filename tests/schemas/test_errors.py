@@ -143,8 +143,8 @@ def test_state_precondition_that_does_not_hold(tmp_path):
     path = write(tmp_path, "s.yaml", text)
     with pytest.raises(InputError) as e:
         compile_skeleton(path)
-    (p,) = problems(e)
-    assert p.line == 4 and "does not hold" in p.message
+    assert problems(e) and all(p.line == 4 and "does not hold" in p.message for p in problems(e))
+    assert any("objectAt(object03" in p.message for p in problems(e))
 
 
 def test_plan_text_errors_have_lines(tmp_path):

@@ -1,0 +1,105 @@
+"""The compile -> solve -> explain pipeline on the fake backend."""
+
+import math
+
+from skelcsp.backends.protocol import Verdict
+from skelcsp.compiler import PRESETS, check, options_from
+from skelcsp.compiler._constraints import PredicateConstraint
+
+from .fake_backend import FakeBackend, compile_fake
+
+
+def every_constraint_holds(compiled, backend, solution):
+    from skelcsp.compiler._constraints import PredicateCache
+
+    cache = PredicateCache(backend)
+    return all(PredicateConstraint(s, compiled.model, cache).evaluate(solution).holds
+               for s in compiled.model.constraints)
+
+
+def test_feasible_solution_satisfies_every_constraint():
+    compiled = compile_fake()
+    backend = FakeBackend(compiled.scene, None)
+    for name in PRESETS:
+        result = check(compiled, backend, options_from(name))
+        assert result.status == "feasible", name
+        assert set(result.bindings) == set(compiled.model.variables)
+        assert every_constraint_holds(compiled, FakeBackend(compiled.scene, None), result.solution)
+
+
+def test_bindings_are_world_poses():
+    compiled = compile_fake()
+    result = check(compiled, FakeBackend(compiled.scene, None))
+    oplace = result.bindings["Oplace"]["xyz"]
+    hplace = result.bindings["Hplace"]["xyz"]
+    # the hand at the place pose sits at the placed object's centre (grasp d = 0)
+    assert math.dist(oplace, hplace) < 1e-6
+    assert result.bindings["Breach"]["xyz"][2] == 0.0
+
+
+def test_infeasible_by_preprocessing_names_variable_constraint_and_reasons():
+    compiled = compile_fake()
+    rules = {"reachable_base_pose": lambda world, **k: Verdict.fail("robot/base collides with wall")}
+    result = check(compiled, FakeBackend(compiled.scene, None, rules=rules))
+    assert result.status == "infeasible"
+    assert "Breach" in result.reason and "reachableBasePose" in result.reason and "16" in result.reason
+    assert result.details == ["16x reachableBasePose: robot/base collides with wall"]
+
+
+def test_infeasible_in_search_names_the_emptied_domain():
+    compiled = compile_fake()
+    rules = {"graspable_hand_pose": lambda world, **k: Verdict.fail("no IK solution")}
+    result = check(compiled, FakeBackend(compiled.scene, None, rules=rules))
+    assert result.status == "infeasible"
+    assert "Hgrasp" in result.reason and "graspableHandPose" in result.reason
+    assert any("no IK solution" in d for d in result.details)
+
+
+def test_solving_twice_gives_the_same_answer_and_counts():
+    compiled = compile_fake()
+    first = check(compiled, FakeBackend(compiled.scene, None))
+    second = check(compiled, FakeBackend(compiled.scene, None))
+    assert first.bindings == second.bindings
+    drop = lambda s: {k: v for k, v in s.items() if not k.startswith("seconds")}
+    assert drop(first.stats) == drop(second.stats)
+
+
+def test_pose_only_forward_checking_makes_no_path_check_on_a_rejected_pose():
+    compiled = compile_fake()
+    # only one grasp angle works: forward checking removes the others before any path check
+    rules = {"graspable_hand_pose": lambda world, **k: Verdict(abs(k["hand_pose"].xyz[1]) < 1e-6
+                                                              and k["hand_pose"].rotation()[0, 2] > 0.5, "no IK")}
+    backend = FakeBackend(compiled.scene, None, rules=rules)
+    result = check(compiled, backend)
+    assert result.status == "feasible"
+    assert result.stats["path_checks"] <= result.stats["path_constraints"]
+
+
+def test_a_placed_object_is_an_obstacle_for_the_next_placement():
+    compiled = compile_fake("examples/p2.yaml")
+
+    def apart(world, obj, plane, obj_pose):
+        for other, pose in world.objects:
+            if other != obj and math.dist(pose.xyz, obj_pose.xyz) < 0.1:
+                return Verdict.fail(f"{obj} collides with {other}")
+        return Verdict.ok()
+
+    result = check(compiled, FakeBackend(compiled.scene, None, rules={"placeable_object_pose": apart}))
+    assert result.status == "feasible"
+    assert math.dist(result.bindings["Oplace1"]["xyz"], result.bindings["Oplace2"]["xyz"]) >= 0.1
+    # the second placement's check reads the first placement
+    spec = [c for c in compiled.model.constraints if c.predicate == "placeableObjectPose"][1]
+    assert "Oplace1" in spec.scope
+
+
+def test_held_object_travels_with_the_hand_in_checks():
+    compiled = compile_fake()
+    seen = []
+
+    def record(world, **k):
+        seen.append(world.held)
+        return Verdict.ok()
+
+    check(compiled, FakeBackend(compiled.scene, None, rules={"valid_base_path": record}))
+    # first base move carries nothing, second carries object03 with the chosen grasp
+    assert () in seen and any(h and h[0].obj == "object03" for h in seen)
