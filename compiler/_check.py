@@ -167,6 +167,14 @@ def explain(report, problem, model: CSPModel) -> tuple[str, list[str]]:
         labels = ", ".join(getattr(c, "name", str(c)) for c in constraints)
         head = f"no candidate of {var} satisfies {labels}" + (f" given {bound}" if bound else "")
     details = [f"{n}x {r}" for r, n in reasons.most_common()]
+    if failure.stage != "preprocessing":
+        # What node consistency had already removed is part of the story.
+        for name, removed in report.removed.items():
+            kept = len(model.variables[name].domain) - len(removed)
+            why = Counter(f"{c.spec.predicate}: {c.evaluate({name: v}).reason}" for v, c in removed if hasattr(c, "spec"))
+            top = "; ".join(f"{n}x {r}" for r, n in why.most_common(2))
+            details.append(f"preprocessing kept {kept} of {len(model.variables[name].domain)} "
+                           f"candidates of {name} ({top})")
     return head, details
 
 

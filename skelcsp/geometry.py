@@ -39,12 +39,13 @@ class Pose:
         n = float(np.linalg.norm(q))
         if n == 0.0:
             raise ValueError("a quaternion of length zero is not a rotation")
-        q = q / n
-        # One sign per rotation, so q and -q hash equal.
+        q = _round(q / n)
+        # One sign per rotation, so q and -q hash equal; decided after rounding, or a
+        # w of 1e-17 would keep (0, 0, -1, 0) apart from (0, 0, 1, 0).
         if q[3] < 0 or (q[3] == 0 and next(v for v in q if v != 0) < 0):
-            q = -q
+            q = tuple(-v + 0.0 for v in q)
         object.__setattr__(self, "xyz", _round(self.xyz))
-        object.__setattr__(self, "quat", _round(q))
+        object.__setattr__(self, "quat", q)
 
     # -- constructors -------------------------------------------------------------
     @classmethod
@@ -99,8 +100,11 @@ class Pose:
     def distance(self, other: "Pose") -> tuple[float, float]:
         """Translation (m) and rotation (rad) between two poses."""
         dt = float(np.linalg.norm(np.subtract(self.xyz, other.xyz)))
-        dot = abs(float(np.dot(self.quat, other.quat)))
-        return dt, 2 * math.acos(min(1.0, dot))
+        a = np.asarray(self.quat) / np.linalg.norm(self.quat)
+        b = np.asarray(other.quat) / np.linalg.norm(other.quat)
+        # The chord form stays accurate near zero, where acos of a dot product does not.
+        chord = min(float(np.linalg.norm(a - b)), float(np.linalg.norm(a + b)))
+        return dt, 4 * math.asin(min(1.0, chord / 2))
 
     def to_dict(self) -> dict:
         return {"xyz": list(self.xyz), "quat": list(self.quat)}

@@ -1,5 +1,4 @@
-# Infeasible on purpose: a low wall stands on the floor along the near side of table01,
-# so the robot finds no base pose from which to reach object03.
+# Infeasible on purpose: a crate covers table02, so object03 has nowhere to go.
 robots:
   robot:
     plugin: mobile-panda
@@ -13,4 +12,4 @@ objects:
   object02: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [1.15, -0.2]}
   object03: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [0.8, 0.0], pose_ref: Oinit}
 obstacles:
-  wall: {shape: box, size: [0.3, 2.4, 0.5], xyz: [0.45, 0.0, 0.25]}
+  crate: {shape: box, size: [0.55, 0.75, 0.2], on: table02, xy: [-1.0, 0.0]}

@@ -1,0 +1,70 @@
+"""The command line: exit codes, clean --json, errors without tracebacks."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from skelcsp.cli import main
+from skelcsp.schemas.load import builtin
+
+EXAMPLES = builtin("examples")
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "skelcsp", *args], capture_output=True, text=True, timeout=600)
+
+
+def test_bad_input_exits_2_with_file_line_and_no_traceback(tmp_path):
+    bad = tmp_path / "plan.txt"
+    bad.write_text("(movebaseforpickup robot object03 binit breach)\n(pickupgenerl gripper object03 hinit a b c)\n")
+    proc = run("check", str(bad))
+    assert proc.returncode == 2
+    assert f"{bad}:2:1" in proc.stderr and "did you mean 'PickUpGeneral'" in proc.stderr
+    assert "Traceback" not in proc.stderr and proc.stdout == ""
+
+
+def test_unknown_backend_suggests_the_closest(capsys):
+    assert main(["check", "--backend", "pybulet"]) == 2
+    assert "did you mean 'pybullet'" in capsys.readouterr().err
+
+
+def test_missing_file_is_bad_input(capsys):
+    assert main(["check", "--scene", "no/such/scene.yaml"]) == 2
+    assert "no/such/scene.yaml: file not found" in capsys.readouterr().err
+
+
+def test_compile_json(capsys):
+    assert main(["compile", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {v["name"].lower() for v in out["variables"]} == {
+        "breach", "hgrasp", "hpre", "hpost", "oplace", "bplace", "hplace", "hlow", "hret"}
+    assert out["order"][0].lower() == "breach"
+
+
+def test_validate_reports_every_file(tmp_path, capsys):
+    bad = tmp_path / "scene.yaml"
+    bad.write_text((EXAMPLES / "table2-scene.yaml").read_text().replace("height: 0.6}", "heigth: 0.6}"))
+    code = main(["validate", str(EXAMPLES / "table2-scene.yaml"), str(builtin("pick-place.yaml")),
+                 str(EXAMPLES / "table2.txt"), str(bad)])
+    captured = capsys.readouterr()
+    assert code == 2
+    assert "ok (scene)" in captured.out and "ok (domain)" in captured.out and "ok (skeleton)" in captured.out
+    assert "did you mean 'height'" in captured.err and captured.err.count("unknown key 'heigth'") == 2
+
+
+def test_schema_writes_one_file_per_kind(tmp_path, capsys):
+    assert main(["schema", "--out", str(tmp_path)]) == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == [f"{k}.schema.json" for k in ("catalogue", "domain", "robot", "scene", "skeleton")]
+    scene = json.loads((tmp_path / "scene.schema.json").read_text())
+    assert "robots" in scene["properties"]
+
+
+def test_plugins_are_listed_with_their_origin(capsys):
+    assert main(["backends"]) == 0
+    out = capsys.readouterr().out
+    assert "pybullet" in out and "dart" in out and "from skelcsp" in out
+    assert main(["robots"]) == 0
+    assert "mobile-panda" in capsys.readouterr().out

@@ -1,0 +1,47 @@
+"""End to end on the real PyBullet backend, through the command line."""
+
+import json
+import subprocess
+import sys
+
+from skelcsp.schemas.load import builtin
+
+EXAMPLES = builtin("examples")
+
+
+def check(*args):
+    proc = subprocess.run([sys.executable, "-m", "skelcsp", "check", "--json", *args],
+                          capture_output=True, text=True, timeout=600)
+    return proc.returncode, json.loads(proc.stdout), proc
+
+
+def test_builtin_example_is_feasible_with_clean_json():
+    code, result, proc = check()
+    assert code == 0 and result["status"] == "feasible"
+    assert set(result) >= {"status", "bindings", "order", "stats", "reason"}
+    assert len(result["bindings"]) == 9
+    for b in result["bindings"].values():
+        assert set(b) >= {"type", "xyz", "quat"} and len(b["xyz"]) == 3 and len(b["quat"]) == 4
+    assert set(result["stats"]) >= {"pose_checks", "path_checks", "cache_hits", "backtracks", "nodes", "seconds"}
+    assert result["stats"]["path_checks"] >= result["stats"]["path_constraints"]
+
+
+def test_same_seed_same_bindings_and_counts():
+    _, first, _ = check("--seed", "7")
+    _, second, _ = check("--seed", "7")
+    assert first["bindings"] == second["bindings"]
+    strip = lambda s: {k: v for k, v in s.items() if not k.startswith("seconds")}
+    assert strip(first["stats"]) == strip(second["stats"])
+
+
+def test_infeasible_scene_says_why():
+    code, result, _ = check("--scene", str(EXAMPLES / "table2-blocked.yaml"))
+    assert code == 1 and result["status"] == "infeasible"
+    assert "Oplace" in result["reason"] or "oplace" in result["reason"]
+    assert any("crate" in d for d in result["details"])
+
+
+def test_obstacle_scene_o3_is_feasible_and_keeps_clear_of_obstacles():
+    code, result, _ = check("--scene", str(EXAMPLES / "table2-O3.yaml"), str(EXAMPLES / "table2.yaml"))
+    assert code == 0, result.get("reason")
+    assert result["status"] == "feasible"
