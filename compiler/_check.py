@@ -90,10 +90,20 @@ class Result:
     reason: str | None = None
     details: list = field(default_factory=list)
     solution: dict | None = field(default=None, repr=False)   # variable -> PoseCandidate
+    #: For machines (replanning): the variable whose domain emptied, the stage, and the
+    #: constraints that emptied it with their skeleton step and task-level arguments.
+    failure: dict | None = None
+    #: variable -> [{"candidate", "xyz", "quat", "status": chosen|kept|removed, "reason"}]:
+    #: what preprocessing kept and removed (Figure 7), for pictures and debugging.
+    domains: dict = field(default_factory=dict, repr=False)
 
-    def to_dict(self) -> dict:
-        return {"status": self.status, "bindings": self.bindings, "order": self.order,
-                "stats": self.stats, "reason": self.reason, "details": self.details}
+    def to_dict(self, domains: bool = False) -> dict:
+        out = {"status": self.status, "bindings": self.bindings, "order": self.order,
+               "stats": self.stats, "reason": self.reason, "details": self.details,
+               "failure": self.failure}
+        if domains:
+            out["domains"] = self.domains
+        return out
 
 
 def compile_skeleton(skeleton: str | Path | Skeleton | None = None, *, scene: str | Path | Scene | None = None,
@@ -131,11 +141,57 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
                               "candidate": solution[name].note}
         result = Result("feasible", bindings, list(report.order), stats)
         result.solution = dict(solution)
+        result.domains = _domains(report, model, solution)
         return result
     status = "timeout" if report.status == "timeout" else "infeasible"
     reason, details = explain(report, problem, model) if status == "infeasible" else (
         f"no answer within the {options.timeout} s timeout", [])
-    return Result(status, {}, list(report.order), stats, reason, details)
+    result = Result(status, {}, list(report.order), stats, reason, details)
+    result.failure = _failure(report, model) if status == "infeasible" else None
+    result.domains = _domains(report, model, {})
+    return result
+
+
+def _failure(report, model: CSPModel) -> dict | None:
+    failure = report.failure
+    if failure is None:
+        return None
+    constraints = []
+    for c in failure.constraints:
+        spec = getattr(c, "spec", None)
+        if spec is None:
+            continue
+        step = model.steps[spec.step]
+        constraints.append({"predicate": spec.predicate, "kind": spec.kind, "step": spec.step + 1,
+                            "action": step.action,
+                            "args": {k: v for k, (t, v) in spec.args.items() if t == "task"},
+                            "variables": list(spec.own)})
+    return {"variable": failure.variable, "type": model.variables[failure.variable].type,
+            "stage": failure.stage, "constraints": constraints,
+            "assignment": {k: v.note for k, v in (failure.assignment or {}).items()}}
+
+
+def _domains(report, model: CSPModel, solution: dict) -> dict:
+    out = {}
+    for name, var in model.variables.items():
+        removed = {id(v): c for v, c in report.removed.get(name, [])}
+        rows = []
+        for cand in var.domain:
+            row = {"candidate": cand.note, "status": "kept", "reason": ""}
+            try:
+                pose = resolve(name, {**solution, name: cand}, model)
+                row.update(pose.to_dict())
+            except KeyError:  # anchored on a variable that has no value
+                row.update({"xyz": None, "quat": None, "anchor": cand.anchor})
+            if id(cand) in removed:
+                c = removed[id(cand)]
+                row["status"] = "removed"
+                row["reason"] = f"{c.spec.predicate}: {c.evaluate({name: cand}).reason}" if hasattr(c, "spec") else str(c)
+            elif solution.get(name) is cand:
+                row["status"] = "chosen"
+            rows.append(row)
+        out[name] = rows
+    return out
 
 
 def explain(report, problem, model: CSPModel) -> tuple[str, list[str]]:

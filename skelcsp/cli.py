@@ -106,13 +106,23 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("backends", help="list installed backends")
     sub.add_parser("robots", help="list installed robots")
+    # Commands that live in their own modules: each has `register(sub)`, which adds its
+    # parser with `set_defaults(run=...)`. They import their heavy dependencies lazily.
+    import importlib
+
+    for module in _COMMAND_MODULES:
+        importlib.import_module(module).register(sub)
     return parser
+
+
+_COMMAND_MODULES: list[str] = []
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return _COMMANDS[args.command](args)
+        run = getattr(args, "run", None) or _COMMANDS[args.command]
+        return run(args)
     except InputError as exc:
         print(f"skelcsp: {len(exc.problems)} problem{'s' if len(exc.problems) != 1 else ''} in the input:",
               file=sys.stderr)
