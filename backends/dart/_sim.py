@@ -1,0 +1,768 @@
+"""The simulator primitives (:mod:`skelcsp.backends._simulator`) on DART (dartpy).
+
+Every body of the scene is a DART skeleton that exists only for kinematics and collision
+checking: no :class:`dartpy.simulation.World` is stepped, so there is none at all.
+
+* Planes are one skeleton each: a box top and four box legs, all collision shapes.
+* Objects and obstacles are one box or cylinder each; a movable object is moved through
+  its root joint's transform.
+* A robot is one skeleton: a body ``"base"`` whose frame lies on the floor and carries the
+  description's collision box, with the URDF's tree moved under it at ``base.mount``
+  (its root joint is fixed by the loader). The base pose is the base's root joint
+  transform, so the whole robot follows it.
+
+Collision checking uses DART's FCL detector (the Bullet detector inside DART is about 60x
+slower, see NOTES). FCL treats meshes as triangle soups: they are *hollow*, unlike
+PyBullet's convex hulls, so a body entirely inside a link mesh does not collide with it.
+Boxes and cylinders are FCL primitives and solid.
+
+Clearance margins are exact distance queries, not inflated shapes: candidate pairs are
+pruned by world-space bounding boxes (a pair whose boxes are ``margin`` apart cannot be
+closer), and FCL measures the distance of each remaining pair. The margin applies between
+different bodies; a robot's own links are checked for contact only (as in the PyBullet
+backend).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import math
+import os
+import re
+import sys
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Iterator, Sequence
+
+import dartpy as dart
+import numpy as np
+
+from skelcsp.errors import did_you_mean
+from skelcsp.geometry import Pose
+from skelcsp.schemas.robot import RobotDescription, UrdfSource
+from skelcsp.schemas.scene import Body, Plane, Scene
+
+__all__ = ["DartSimulator", "resolve_urdf"]
+
+Config = tuple[float, ...]
+
+#: Name of the body carrying the base's collision box ("<robot>/base").
+BASE_LINK = "base"
+#: Table legs: side of the square section and inset from the top's corners, m (the
+#: same as the PyBullet backend's, so both check the same tables).
+LEG_SIDE = 0.04
+LEG_INSET = 0.03
+#: Where a movable object waits while it is out of the world (held elsewhere): far
+#: below the floor, apart from every other parked object.
+_PARK = (1000.0, 1000.0, -50.0)
+
+# Forward-kinematics acceptance of an IK solution (the Simulator contract).
+_POS_TOL = 1e-3
+_ROT_TOL = 0.01
+# DART's IK stops once the error is inside these per-axis bounds. The defaults (1e-6)
+# make the gradient descent run its full iteration budget on slow tails; 0.1 mm and
+# 1 mrad per axis stay well inside the 1 mm / 0.01 rad acceptance and halve the time.
+_IK_LINEAR_BOUND = 1e-4
+_IK_ANGULAR_BOUND = 1e-3
+# Enough contact slots for every colliding pair of a cluttered scene (one per pair).
+_MAX_CONTACTS = 4096
+
+
+# -- small helpers --------------------------------------------------------------------
+def _iso(matrix: np.ndarray) -> "dart.math.Isometry3":
+    t = dart.math.Isometry3()
+    t.set_matrix(np.asarray(matrix, dtype=float))
+    return t
+
+
+def _pose_matrix(pose: Pose) -> np.ndarray:
+    """``pose`` as a 4x4 matrix with an exactly orthonormal rotation.
+
+    A :class:`Pose` keeps its quaternion rounded to 6 digits, so its length is off 1 by
+    up to ~1e-6 and ``Pose.matrix()`` is not quite a rotation. DART 6.20's
+    ``Joint::setTransformFromParentBodyNode`` then rejects the transform (logging
+    "Non-finite transform rejected ... Keeping existing transform") and the body
+    silently stays where it was; measured: 3 of 20 random base poses. Renormalising the
+    quaternion first gives a rotation DART accepts.
+    """
+    x, y, z, w = np.asarray(pose.quat, dtype=float) / np.linalg.norm(pose.quat)
+    m = np.eye(4)
+    m[:3, :3] = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ]
+    m[:3, 3] = pose.xyz
+    return m
+
+
+def _xyz_yaw(x: float, y: float, z: float, yaw: float = 0.0) -> np.ndarray:
+    m = np.eye(4)
+    c, s = math.cos(yaw), math.sin(yaw)
+    m[:2, :2] = [[c, -s], [s, c]]
+    m[:3, 3] = (x, y, z)
+    return m
+
+
+def _rotation_error(a: np.ndarray, b: np.ndarray) -> float:
+    cos = (np.trace(a.T @ b) - 1.0) / 2.0
+    return math.acos(max(-1.0, min(1.0, cos)))
+
+
+@contextlib.contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """Send file descriptor 2 to /dev/null: DART's mesh loader prints hundreds of
+    harmless warnings (assimp probing for .mtl files) from C++, past ``sys.stderr``."""
+    try:
+        sys.stderr.flush()
+    except (AttributeError, ValueError):
+        pass
+    saved = os.dup(2)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
+# -- finding the URDF without importing the package that ships it ---------------------
+def _data_roots(package: str) -> list[Path]:
+    """Folders that may hold a pip package's data, most specific first.
+
+    ``find_spec`` locates a top-level module without executing it, so asking for
+    ``pybullet_data`` never imports pybullet. Distributions such as
+    ``example-robot-data`` install their files under ``<prefix>/share/<name>`` with no
+    importable module: those are found through the distribution's file list.
+    """
+    roots: list[Path] = []
+    for module in dict.fromkeys((package, package.replace("-", "_"))):
+        try:
+            spec = importlib.util.find_spec(module)
+        except (ImportError, ValueError):
+            spec = None
+        if spec is not None:
+            if spec.submodule_search_locations:
+                roots.extend(Path(p) for p in spec.submodule_search_locations)
+            elif spec.origin:
+                roots.append(Path(spec.origin).parent)
+    try:
+        dist = metadata.distribution(package)
+    except metadata.PackageNotFoundError:
+        dist = None
+    if dist is not None:
+        for f in dist.files or ():
+            parts = f.parts
+            if "share" in parts:
+                i = parts.index("share")
+                if i + 1 < len(parts) and parts[i + 1] == package:
+                    roots.append(Path(dist.locate_file(Path(*parts[: i + 2]))))
+                    break
+        roots.append(Path(dist.locate_file("")))
+    return list(dict.fromkeys(roots))
+
+
+def resolve_urdf(source: UrdfSource, relative_to: str | None = None) -> tuple[Path, dict[str, Path]]:
+    """The URDF file of ``source`` and the folder of every ``package://`` name it uses.
+
+    ``relative_to`` is the description file a relative, package-less path is read
+    against. Packages named in ``source.package_dirs`` are taken from there (relative to
+    the package's data root); any other package is looked for next to the URDF and in
+    its parent folders up to the data root.
+    """
+    if source.package:
+        roots = _data_roots(source.package)
+        if not roots:
+            raise FileNotFoundError(f"package {source.package!r} (holding {source.path}) is not installed")
+        root = next((r for r in roots if (r / source.path).is_file()), None)
+        if root is None:
+            raise FileNotFoundError(f"{source.path} not found in package {source.package!r} "
+                                    f"(looked in {', '.join(map(str, roots))})")
+        urdf = root / source.path
+    else:
+        urdf = Path(source.path)
+        if not urdf.is_absolute() and relative_to:
+            urdf = Path(relative_to).parent / urdf
+        if not urdf.is_file():
+            raise FileNotFoundError(f"URDF {urdf} not found")
+        root = urdf.parent
+    urdf = urdf.resolve()
+    root = root.resolve()
+    dirs = {name: (root / folder).resolve() for name, folder in source.package_dirs.items()}
+    for name in re.findall(r"package://([^/\"']+)/", urdf.read_text(errors="replace")):
+        if name in dirs:
+            continue
+        for folder in [urdf.parent, *urdf.parent.parents]:
+            if (folder / name).is_dir():
+                dirs[name] = folder / name
+                break
+            if folder.name == name:
+                dirs[name] = folder
+                break
+            if folder == root:
+                break
+    return urdf, dirs
+
+
+def _collision_only(urdf: Path) -> tuple[str, dict[str, int]]:
+    """The URDF text without ``<visual>`` elements, and the number of collision
+    elements per link. Nothing here renders, and the visual meshes are most of the
+    parse time (0.33 s against 0.03 s for the Panda)."""
+    tree = ET.parse(urdf)
+    collisions: dict[str, int] = {}
+    for link in tree.getroot().iter("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+        collisions[link.get("name")] = len(link.findall("collision"))
+    return ET.tostring(tree.getroot(), encoding="unicode"), collisions
+
+
+# -- the model --------------------------------------------------------------------------
+@dataclass
+class _Unit:
+    """One collision shape, with the name its pairs are reported under."""
+
+    name: str
+    owner: str            # robot or scene body (skeleton) it belongs to
+    link: str             # body node name (the link, for a robot)
+    shape_node: object
+    center: np.ndarray    # local bounding box, in the shape node's frame
+    half: np.ndarray
+
+
+@dataclass
+class _Hand:
+    dofs: list[int]
+    limits: list[tuple[float, float]]
+    bounded: list[bool]
+    end_effector: object
+    ik: object
+    target: object
+    tuck: tuple[float, ...]
+
+
+@dataclass
+class _Robot:
+    name: str
+    skeleton: object
+    base_joint: object
+    hands: dict[str, _Hand] = field(default_factory=dict)
+    links: dict[str, object] = field(default_factory=dict)
+    parent: dict[str, str] = field(default_factory=dict)            # link -> parent link
+    adjacent: dict[str, str] = field(default_factory=dict)          # link -> nearest shaped ancestor
+    allowed: set[frozenset[str]] = field(default_factory=set)       # link pairs that may touch
+
+
+@dataclass
+class _Selection:
+    """A cached query set: its collision group and the unit pairs distances may test."""
+
+    group: object | None
+    rows: np.ndarray      # unit indices of the query bodies
+    allowed: np.ndarray   # rows x units: pairs of two bodies a margin applies to, once each
+
+
+class DartSimulator:
+    """The :class:`~skelcsp.backends._simulator.Simulator` primitives on dartpy.
+
+    ``ik_iterations`` bounds the gradient steps of each IK solve (the number of
+    restarts is a :meth:`solve_ik` argument).
+    """
+
+    name = "dart"
+
+    def __init__(self, *, ik_iterations: int = 150):
+        if ik_iterations < 1:
+            raise ValueError("ik_iterations must be positive")
+        self._ik_iterations = ik_iterations
+        self._reset()
+
+    def _reset(self) -> None:
+        self._detector = None
+        self._everything = None
+        self._filter = None
+        self._option = None
+        self._robots: dict[str, _Robot] = {}
+        self._objects: dict[str, object] = {}       # movable object -> root joint
+        self._parking: dict[str, np.ndarray] = {}   # movable object -> its parking pose
+        self._bodies: dict[str, object] = {}        # every scene body -> skeleton
+        self._units: list[_Unit] = []
+        self._unit_of_frame: dict[str, int] = {}
+        self._units_of: dict[str, list[int]] = {}   # a queryable name -> its units
+        self._selections: dict[frozenset[str] | None, _Selection] = {}
+        self._pair_groups: dict[tuple[int, int], object] = {}
+        self._owner_units: dict[str, list[int]] = {}
+        self._aabb_min = np.zeros((0, 3))
+        self._aabb_max = np.zeros((0, 3))
+        self._centers = np.zeros((0, 3))
+        self._halves = np.zeros((0, 3))
+        self._stale: set[str] = set()
+
+    # -- building ---------------------------------------------------------------------
+    def load(self, scene: Scene, robots: dict[str, RobotDescription]) -> None:
+        """Build the scene: planes (top and legs as boxes), objects, obstacles, robots
+        at their initial poses with arms tucked and grippers open."""
+        self.close()
+        self._detector = dart.collision.FCLCollisionDetector()
+        self._filter = dart.collision.BodyNodeCollisionFilter()
+        # enableContact must stay True: with it False, DART 6.20's FCL post-processing
+        # adds contacts with null objects and box-box pairs go missing or wrong
+        # (dartsim/dart#3114); measured here: two overlapping boxes reported free.
+        self._option = dart.collision.CollisionOption(True, _MAX_CONTACTS, self._filter)
+        self._option.maxNumContactsPerPair = 1
+
+        for name, plane in scene.planes.items():
+            self._add_plane(name, plane)
+        for name, body in scene.obstacles.items():
+            self._add_body(name, body, scene)
+        for i, (name, body) in enumerate(scene.objects.items()):
+            self._objects[name] = self._add_body(name, body, scene).getRootJoint()
+            self._parking[name] = _xyz_yaw(_PARK[0] + 10.0 * i, _PARK[1], _PARK[2])
+        for name, placed in scene.robots.items():
+            if name not in robots:
+                raise KeyError(f"no robot description for {name!r}")
+            self._add_robot(name, robots[name])
+            self.set_base(name, Pose.from_xy_yaw(*placed.base))
+
+        self._everything = self._detector.createCollisionGroup()
+        for unit in self._units:
+            self._everything.addShapeFrame(unit.shape_node)
+        self._aabb_min = np.zeros((len(self._units), 3))
+        self._aabb_max = np.zeros((len(self._units), 3))
+        self._centers = np.array([u.center for u in self._units]).reshape(-1, 3)
+        self._halves = np.array([u.half for u in self._units]).reshape(-1, 3)
+        for i, unit in enumerate(self._units):
+            self._owner_units.setdefault(unit.owner, []).append(i)
+        self._stale = set(self._owner_units)
+
+    def _add_unit(self, name: str, owner: str, shape_node, body_node) -> None:
+        index = len(self._units)
+        # Shape node names are only unique within a skeleton; contacts are mapped back
+        # to units through a name unique in the whole scene.
+        shape_node.setName(f"skelcsp#{index}")
+        box = shape_node.getShape().getBoundingBox()
+        lo, hi = np.asarray(box.getMin(), float), np.asarray(box.getMax(), float)
+        self._units.append(_Unit(name, owner, body_node.getName(), shape_node, (lo + hi) / 2, (hi - lo) / 2))
+        self._unit_of_frame[shape_node.getName()] = index
+        self._units_of.setdefault(name, []).append(index)
+        if name != owner:
+            self._units_of.setdefault(owner, []).append(index)
+
+    def _fixed_skeleton(self, name: str, pose: np.ndarray):
+        if name in self._bodies or name in self._robots:
+            raise ValueError(f"two scene bodies are named {name!r}")
+        skeleton = dart.dynamics.Skeleton(name)
+        joint, body = skeleton.createWeldJointAndBodyNodePair()
+        body.setName(name)
+        joint.setTransformFromParentBodyNode(_iso(pose))
+        self._bodies[name] = skeleton
+        return skeleton, body
+
+    def _add_shape(self, owner: str, body, shape, offset: np.ndarray) -> None:
+        node = body.createShapeNode(shape)
+        node.createCollisionAspect()
+        node.setRelativeTransform(_iso(offset))
+        self._add_unit(owner, owner, node, body)
+
+    def _add_plane(self, name: str, plane: Plane) -> None:
+        _, body = self._fixed_skeleton(name, _xyz_yaw(*plane.center, 0.0, plane.yaw))
+        sx, sy = plane.size
+        top_z = plane.height - plane.thickness / 2
+        self._add_shape(name, body, dart.dynamics.BoxShape(np.array([sx, sy, plane.thickness])),
+                        _xyz_yaw(0.0, 0.0, top_z))
+        leg_height = plane.height - plane.thickness
+        if plane.legs and leg_height > 0:
+            ox = max(0.0, sx / 2 - LEG_INSET - LEG_SIDE / 2)
+            oy = max(0.0, sy / 2 - LEG_INSET - LEG_SIDE / 2)
+            for dx in (-1, 1):
+                for dy in (-1, 1):
+                    self._add_shape(name, body,
+                                    dart.dynamics.BoxShape(np.array([LEG_SIDE, LEG_SIDE, leg_height])),
+                                    _xyz_yaw(dx * ox, dy * oy, leg_height / 2))
+
+    def _add_body(self, name: str, body: Body, scene: Scene):
+        x, y, z = scene.body_center(name)
+        skeleton, node = self._fixed_skeleton(name, _xyz_yaw(x, y, z, body.yaw))
+        if body.shape == "box":
+            shape = dart.dynamics.BoxShape(np.array(body.size, float))
+        else:
+            shape = dart.dynamics.CylinderShape(body.size[0] / 2, body.size[1])
+        self._add_shape(name, node, shape, np.eye(4))
+        return skeleton
+
+    def _add_robot(self, name: str, desc: RobotDescription) -> None:
+        if name in self._bodies or name in self._robots:
+            raise ValueError(f"two scene bodies are named {name!r}")
+        urdf, package_dirs = resolve_urdf(desc.urdf, desc.source)
+        text, collision_counts = _collision_only(urdf)
+        if BASE_LINK in collision_counts:
+            raise ValueError(f"{urdf} has a link named {BASE_LINK!r}, the name of the base box")
+        loader = dart.utils.DartLoader()
+        for package, folder in package_dirs.items():
+            loader.addPackageDirectory(package, str(folder))
+        options = dart.utils.DartLoader.Options()
+        options.mDefaultRootJointType = dart.utils.DartLoader.RootJointType.FIXED
+        loader.setOptions(options)
+        with _quiet_stderr():
+            model = loader.parseSkeletonString(text, dart.common.Uri.createFromPath(str(urdf)))
+        if model is None:
+            raise ValueError(f"DART could not parse {urdf}")
+
+        skeleton = dart.dynamics.Skeleton(name)
+        base_joint, base = skeleton.createWeldJointAndBodyNodePair()
+        base.setName(BASE_LINK)
+        if not desc.base.urdf_is_base:
+            node = base.createShapeNode(dart.dynamics.BoxShape(np.array(desc.base.size, float)))
+            node.createCollisionAspect()
+            node.setRelativeTranslation(np.array([0.0, 0.0, desc.base.size[2] / 2]))
+        root = model.getRootBodyNode()
+        root_joint = root.getParentJoint()
+        if not root.moveTo(base):
+            raise ValueError(f"could not mount {urdf} on the base")
+        root_joint.setTransformFromParentBodyNode(_iso(_xyz_yaw(*desc.base.mount, desc.base.mount_yaw)))
+
+        robot = _Robot(name, skeleton, base_joint)
+        for i in range(skeleton.getNumBodyNodes()):
+            body = skeleton.getBodyNode(i)
+            robot.links[body.getName()] = body
+            if body.getParentBodyNode() is not None:
+                robot.parent[body.getName()] = body.getParentBodyNode().getName()
+            shapes = [s for s in body.getShapeNodes() if s.hasCollisionAspect()]
+            expected = collision_counts.get(body.getName(), 0)
+            if len(shapes) < expected:
+                # A mesh that failed to load leaves a link without collision geometry:
+                # say so rather than check collisions against nothing.
+                raise FileNotFoundError(
+                    f"{urdf}: link {body.getName()!r} has {expected} collision elements but "
+                    f"{len(shapes)} loaded (a mesh or package:// folder is missing; known "
+                    f"packages: {', '.join(f'{k}={v}' for k, v in package_dirs.items()) or 'none'})")
+            for shape in shapes:
+                self._add_unit(f"{name}/{body.getName()}", name, shape, body)
+
+        skeleton.enableSelfCollisionCheck()
+        skeleton.disableAdjacentBodyCheck()
+        # Adjacent links never count: a link and its nearest ancestor that has collision
+        # geometry. DART's own adjacency check looks at the parent only, and the Panda's
+        # link7 and hand are joined through the shapeless link8 (as in the PyBullet
+        # backend).
+        shaped = {n for n, b in robot.links.items()
+                  if any(s.hasCollisionAspect() for s in b.getShapeNodes())}
+        for link in shaped:
+            up = robot.parent.get(link)
+            while up is not None and up not in shaped:
+                up = robot.parent.get(up)
+            if up is not None:
+                robot.adjacent[link] = up
+                self._filter.addBodyNodePairToBlackList(robot.links[link], robot.links[up])
+        for a, b in desc.allowed_collisions:
+            self._filter.addBodyNodePairToBlackList(self._link(robot, a), self._link(robot, b))
+            robot.allowed.add(frozenset((a, b)))
+
+        for joint, value in desc.fixed_joints.items():
+            self._joint_dof(skeleton, joint, urdf).setPosition(float(value))
+        for hand_name, hand in desc.hands.items():
+            fingers = [self._joint_dof(skeleton, j, urdf).getIndexInSkeleton() for j in hand.finger_joints]
+            if fingers:
+                if len(hand.finger_open) != len(fingers):
+                    raise ValueError(f"hand {hand_name!r}: {len(fingers)} finger joints but "
+                                     f"{len(hand.finger_open)} finger_open values")
+                skeleton.setPositions(fingers, list(hand.finger_open))
+            robot.hands[hand_name] = self._make_hand(robot, hand_name, hand, urdf)
+            self._set_arm(robot, hand_name, hand.tuck)
+        self._robots[name] = robot
+
+    @staticmethod
+    def _link(robot: _Robot, link: str):
+        if link not in robot.links:
+            raise KeyError(f"robot {robot.name!r} has no link {link!r}: {did_you_mean(link, robot.links)}")
+        return robot.links[link]
+
+    @staticmethod
+    def _joint_dof(skeleton, joint_name: str, urdf: Path):
+        joint = skeleton.getJoint(joint_name)
+        if joint is None or joint.getNumDofs() != 1:
+            names = [skeleton.getJoint(i).getName() for i in range(skeleton.getNumJoints())
+                     if skeleton.getJoint(i).getNumDofs() == 1]
+            raise KeyError(f"{urdf} has no one-DoF joint {joint_name!r}: {did_you_mean(joint_name, names)}")
+        return skeleton.getDof(joint.getIndexInSkeleton(0))
+
+    def _make_hand(self, robot: _Robot, hand_name: str, hand, urdf: Path) -> _Hand:
+        skeleton = robot.skeleton
+        dofs_ = [self._joint_dof(skeleton, j, urdf) for j in hand.arm_joints]
+        if len(hand.tuck) != len(dofs_):
+            raise ValueError(f"hand {hand_name!r}: {len(dofs_)} arm joints but {len(hand.tuck)} tuck values")
+        limits, bounded = [], []
+        for dof in dofs_:
+            lo, hi = dof.getPositionLowerLimit(), dof.getPositionUpperLimit()
+            finite = math.isfinite(lo) and math.isfinite(hi) and lo < hi
+            # A continuous joint has no limits: it is sampled and reported on one turn.
+            limits.append((lo, hi) if finite else (-math.pi, math.pi))
+            bounded.append(finite)
+        end_effector = self._link(robot, hand.end_effector)
+        ik = end_effector.getIK(True)
+        target = dart.dynamics.SimpleFrame(dart.dynamics.Frame.World(), f"{robot.name}/{hand_name}/target")
+        ik.setTarget(target)
+        ik.useChain()
+        # useChain() alone leaves getDofs() empty in dartpy 6.20 until the module is
+        # used; setDofs() states the arm explicitly and keeps torso, other arms and
+        # fingers still.
+        dofs = [d.getIndexInSkeleton() for d in dofs_]
+        ik.setDofs(dofs)
+        error = ik.getErrorMethod()
+        error.setLinearBounds(np.full(3, -_IK_LINEAR_BOUND), np.full(3, _IK_LINEAR_BOUND))
+        error.setAngularBounds(np.full(3, -_IK_ANGULAR_BOUND), np.full(3, _IK_ANGULAR_BOUND))
+        solver = ik.getSolver()
+        # One attempt per solve: DART's own restarts draw from its process-global random
+        # generator, which would make answers depend on what was asked before. Restarts
+        # are ours, seeded from the caller's rng.
+        solver.setMaxAttempts(1)
+        solver.setNumMaxIterations(self._ik_iterations)
+        return _Hand(dofs, limits, bounded, end_effector, ik, target, tuple(hand.tuck))
+
+    def close(self) -> None:
+        """Free the engine. Idempotent."""
+        if self._everything is not None:
+            self._everything.removeAllShapeFrames()
+        for group in self._pair_groups.values():
+            group.removeAllShapeFrames()
+        for selection in self._selections.values():
+            if selection.group is not None:
+                selection.group.removeAllShapeFrames()
+        self._reset()
+
+    # -- robot state --------------------------------------------------------------------
+    def _robot(self, robot: str) -> _Robot:
+        if robot not in self._robots:
+            raise KeyError(f"unknown robot {robot!r}: {did_you_mean(robot, self._robots)}")
+        return self._robots[robot]
+
+    def _hand(self, robot: str, hand: str) -> tuple[_Robot, _Hand]:
+        r = self._robot(robot)
+        if hand not in r.hands:
+            raise KeyError(f"robot {robot!r} has no hand {hand!r}: {did_you_mean(hand, r.hands)}")
+        return r, r.hands[hand]
+
+    def set_base(self, robot: str, base: Pose) -> None:
+        """Put the robot's base frame (on the floor) at ``base``."""
+        r = self._robot(robot)
+        r.base_joint.setTransformFromParentBodyNode(_iso(_pose_matrix(base)))
+        self._stale.add(robot)
+
+    def _set_arm(self, robot: _Robot, hand: str, q: Sequence[float]) -> None:
+        h = robot.hands[hand]
+        if len(q) != len(h.dofs):
+            raise ValueError(f"hand {hand!r} has {len(h.dofs)} arm joints, got {len(q)} values")
+        robot.skeleton.setPositions(h.dofs, np.asarray(q, dtype=float))
+        self._stale.add(robot.name)
+
+    def set_arm(self, robot: str, hand: str, q: Sequence[float]) -> None:
+        """Set the hand's arm joints (in the description's order)."""
+        r, _ = self._hand(robot, hand)
+        self._set_arm(r, hand, q)
+
+    def arm_config(self, robot: str, hand: str) -> Config:
+        """The hand's arm joints as they are now."""
+        r, h = self._hand(robot, hand)
+        return tuple(float(v) for v in r.skeleton.getPositions(h.dofs))
+
+    def arm_limits(self, robot: str, hand: str) -> list[tuple[float, float]]:
+        """Joint limits of the hand's arm joints; a continuous joint reports [-pi, pi]."""
+        return list(self._hand(robot, hand)[1].limits)
+
+    def end_effector(self, robot: str, hand: str) -> Pose:
+        """World pose of the hand's end-effector frame (forward kinematics)."""
+        return Pose.from_matrix(self._hand(robot, hand)[1].end_effector.getWorldTransform().matrix())
+
+    def solve_ik(self, robot: str, hand: str, target: Pose, rng, restarts: int = 10,
+                 tolerance: tuple[float, float] = (_POS_TOL, _ROT_TOL)) -> Config | None:
+        """An arm configuration putting the end effector at ``target`` (world) with the
+        base where it is now, moving only the hand's arm joints, within joint limits,
+        verified by forward kinematics to ``tolerance`` (1 mm, 0.01 rad); None if none
+        is found.
+
+        DART's IK module (gradient descent on the end-effector error, joint limits as
+        bounds) runs from the arm's current configuration first, then from the middle of
+        the joint limits, then from configurations drawn from ``rng`` (a
+        ``random.Random``), ``1 + restarts`` solves in all. The answer depends only on
+        the target, the base, the arm's configuration before the call and the rng's
+        state. Leaves the arm at the solution, or where it was when there is none.
+        """
+        r, h = self._hand(robot, hand)
+        goal = _pose_matrix(target)
+        h.target.setTransform(_iso(goal))
+        start = r.skeleton.getPositions(h.dofs)
+        self._stale.add(robot)
+        middle = [(lo + hi) / 2 for lo, hi in h.limits]
+        for attempt in range(1 + max(0, restarts)):
+            if attempt == 0:
+                seed = np.clip(start, [lo for lo, _ in h.limits], [hi for _, hi in h.limits])
+            elif attempt == 1:
+                seed = middle
+            else:
+                seed = [rng.uniform(lo, hi) for lo, hi in h.limits]
+            r.skeleton.setPositions(h.dofs, np.asarray(seed, dtype=float))
+            h.ik.solveAndApply(True)
+            q = r.skeleton.getPositions(h.dofs)
+            if not all(math.isfinite(v) for v in q):
+                continue
+            wrapped = [v if bounded else math.remainder(v, 2 * math.pi)
+                       for v, bounded in zip(q, h.bounded)]
+            if not all(lo - 1e-9 <= v <= hi + 1e-9 for v, (lo, hi), bounded
+                       in zip(wrapped, h.limits, h.bounded) if bounded):
+                continue
+            r.skeleton.setPositions(h.dofs, np.asarray(wrapped, dtype=float))
+            reached = h.end_effector.getWorldTransform().matrix()
+            if (np.linalg.norm(reached[:3, 3] - goal[:3, 3]) <= tolerance[0]
+                    and _rotation_error(reached[:3, :3], goal[:3, :3]) <= tolerance[1]):
+                return tuple(float(v) for v in wrapped)
+        r.skeleton.setPositions(h.dofs, start)
+        return None
+
+    # -- world state ----------------------------------------------------------------------
+    def set_object_pose(self, name: str, pose: Pose | None) -> None:
+        """Move a movable object (its centre) to ``pose``; None parks it out of the way
+        (far below the floor, apart from the other parked objects)."""
+        if name not in self._objects:
+            raise KeyError(f"unknown movable object {name!r}: {did_you_mean(name, self._objects)}")
+        matrix = self._parking[name] if pose is None else _pose_matrix(pose)
+        self._objects[name].setTransformFromParentBodyNode(_iso(matrix))
+        self._stale.add(name)
+
+    def object_pose(self, name: str) -> Pose:
+        """Where a movable object's centre is now."""
+        if name not in self._objects:
+            raise KeyError(f"unknown movable object {name!r}: {did_you_mean(name, self._objects)}")
+        return Pose.from_matrix(self._objects[name].getTransformFromParentBodyNode().matrix())
+
+    def names(self) -> list[str]:
+        """Every name a collision pair may carry."""
+        return sorted({u.name for u in self._units})
+
+    def robot_names(self, robot: str) -> list[str]:
+        """Names of the robot's collision bodies (``"<robot>/<link>"``)."""
+        self._robot(robot)
+        return sorted({self._units[i].name for i in self._owner_units.get(robot, ())})
+
+    # -- collisions ------------------------------------------------------------------------
+    def _counts(self, i: int, j: int) -> bool:
+        """Whether a pair of units is checked at all; the same rules as the DART filter
+        the contact query runs with (same body, adjacent links, allowed pairs)."""
+        a, b = self._units[i], self._units[j]
+        if a.name == b.name:  # one link, or two parts of one scene body
+            return False
+        if a.owner != b.owner:
+            return True
+        robot = self._robots[a.owner]
+        if robot.adjacent.get(a.link) == b.link or robot.adjacent.get(b.link) == a.link:
+            return False
+        return frozenset((a.link, b.link)) not in robot.allowed
+
+    def _selection(self, bodies: Sequence[str] | None) -> _Selection:
+        key = None if bodies is None else frozenset(bodies)
+        cached = self._selections.get(key)
+        if cached is not None:
+            return cached
+        n = len(self._units)
+        if key is None:
+            rows = np.arange(n)
+            group = None
+        else:
+            picked: set[int] = set()
+            for name in key:
+                if name not in self._units_of:
+                    raise KeyError(f"no collision body {name!r}: {did_you_mean(name, self._units_of)}")
+                picked.update(self._units_of[name])
+            rows = np.array(sorted(picked), dtype=int)
+            group = self._detector.createCollisionGroup()
+            for i in rows:
+                group.addShapeFrame(self._units[i].shape_node)
+        in_rows = np.zeros(n, dtype=bool)
+        in_rows[rows] = True
+        allowed = np.zeros((len(rows), n), dtype=bool)
+        for r, i in enumerate(rows):
+            for j in range(n):
+                # A pair of two query units is kept once, from its lower index; the
+                # margin is a clearance between bodies, so a robot's own links are
+                # checked for contact only (see collisions()).
+                if not (in_rows[j] and j <= i) and self._units[i].owner != self._units[j].owner:
+                    allowed[r, j] = self._counts(int(i), j)
+        selection = _Selection(group, rows, allowed)
+        self._selections[key] = selection
+        return selection
+
+    def _refresh_boxes(self) -> None:
+        """World bounding boxes of the units whose body moved since the last margin query."""
+        if not self._stale:
+            return
+        index = [i for owner in self._stale for i in self._owner_units.get(owner, ())]
+        self._stale.clear()
+        if not index:
+            return
+        m = np.array([self._units[i].shape_node.getWorldTransform().matrix() for i in index])
+        rot = m[:, :3, :3]
+        center = np.einsum("kij,kj->ki", rot, self._centers[index]) + m[:, :3, 3]
+        half = np.einsum("kij,kj->ki", np.abs(rot), self._halves[index])
+        self._aabb_min[index] = center - half
+        self._aabb_max[index] = center + half
+
+    def _distance(self, i: int, j: int) -> float:
+        # CollisionGroup.distance measures every pair inside one group, and dartpy binds
+        # no distance filter (DistanceOption.distanceFilter is an unregistered type), so
+        # a pair is measured in a group holding just its two shapes.
+        key = (i, j) if i < j else (j, i)
+        group = self._pair_groups.get(key)
+        if group is None:
+            group = self._detector.createCollisionGroup()
+            group.addShapeFrame(self._units[key[0]].shape_node)
+            group.addShapeFrame(self._units[key[1]].shape_node)
+            self._pair_groups[key] = group
+        return group.distance(dart.collision.DistanceOption(False, 0.0), None)
+
+    def collisions(self, bodies: Sequence[str] | None = None, margin: float = 0.0,
+                   ignore: frozenset[frozenset[str]] = frozenset()) -> list[tuple[str, str]]:
+        """Named pairs closer than ``margin`` (touching or penetrating when 0), among
+        pairs that involve at least one of ``bodies`` (robot names count for all their
+        links; None: every pair). Self-collisions of a robot count, except the pairs its
+        description allows and adjacent links. Pairs in ``ignore`` are skipped.
+
+        Contacts come from one FCL query. With a ``margin``, pairs of two different
+        bodies (robot and scene, two scene bodies, two robots) whose world bounding
+        boxes are closer than it are measured exactly by FCL distance as well. A robot's
+        own links are checked for contact only, whatever the margin: the margin is a
+        clearance against the world, and FCL's mesh-mesh distance costs 0.1-0.9 ms a
+        pair (Panda links), which would make one margin check cost ~2.5 ms instead of
+        ~0.15 ms. Each pair is listed once as ``(a, b)`` with ``a < b``, in sorted order.
+        """
+        if margin < 0:
+            raise ValueError("margin must not be negative")
+        if self._everything is None:
+            raise RuntimeError("load() a scene first")
+        selection = self._selection(bodies)
+        result = dart.collision.CollisionResult()
+        if selection.group is None:
+            self._everything.collide(self._option, result)
+        else:
+            selection.group.collide(self._everything, self._option, result)
+        found: set[frozenset[str]] = set()
+        for contact in result.getContacts():
+            a = self._units[self._unit_of_frame[contact.collisionObject1.getShapeFrame().getName()]]
+            b = self._units[self._unit_of_frame[contact.collisionObject2.getShapeFrame().getName()]]
+            found.add(frozenset((a.name, b.name)))
+        if margin > 0:
+            self._refresh_boxes()
+            rows = selection.rows
+            lo, hi = self._aabb_min[rows], self._aabb_max[rows]
+            gap = np.maximum(0.0, np.maximum(lo[:, None, :] - self._aabb_max[None, :, :],
+                                             self._aabb_min[None, :, :] - hi[:, None, :]))
+            near = (np.einsum("ijk,ijk->ij", gap, gap) < margin * margin) & selection.allowed
+            for r, j in zip(*np.nonzero(near)):
+                i = int(rows[r])
+                pair = frozenset((self._units[i].name, self._units[int(j)].name))
+                if pair not in found and self._distance(i, int(j)) < margin:
+                    found.add(pair)
+        return sorted(tuple(sorted(pair)) for pair in found if pair not in ignore)

@@ -1,0 +1,288 @@
+"""The DART backend: the shared contract, and DartSimulator's primitives on their own."""
+
+from __future__ import annotations
+
+import math
+import random
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dartpy", reason="dartpy is not installed (pip install 'skelcsp[dart]')")
+
+from skelcsp.backends.dart._sim import DartSimulator, resolve_urdf  # noqa: E402
+from skelcsp.geometry import Pose  # noqa: E402
+from skelcsp.plugins.robots import mobile_panda  # noqa: E402
+from skelcsp.schemas.scene import Scene  # noqa: E402
+
+ROBOT = "r1"
+HAND = "gripper"
+
+
+def _scene(**extra) -> Scene:
+    data = {
+        "robots": {ROBOT: {"plugin": "mobile-panda", "base": [0.0, 0.0, 0.0]}},
+        "planes": {"table01": {"center": [1.0, 0.0], "size": [0.6, 0.8], "height": 0.6}},
+        "objects": {"object01": {"shape": "box", "size": [0.05, 0.05, 0.12], "on": "table01",
+                                 "xy": [0.9, 0.0]},
+                    "can": {"shape": "cylinder", "size": [0.06, 0.12], "on": "table01",
+                            "xy": [1.1, 0.2]}},
+        "obstacles": {"post": {"shape": "box", "size": [0.1, 0.1, 1.0], "xyz": [-1.0, 1.0, 0.5]}},
+    }
+    data.update(extra)
+    return Scene.model_validate(data)
+
+
+@pytest.fixture(scope="module")
+def desc():
+    return mobile_panda()
+
+
+@pytest.fixture()
+def sim(desc):
+    s = DartSimulator()
+    s.load(_scene(), {ROBOT: desc})
+    yield s
+    s.close()
+
+
+def _fk_matrix(sim, robot=ROBOT, hand=HAND) -> np.ndarray:
+    # The DART frame itself, not a Pose: Pose rounds its quaternion to 6 digits, and
+    # Pose.distance's 2*acos(|dot|) turns that into up to ~3 mrad of apparent rotation.
+    return sim._robots[robot].hands[hand].end_effector.getWorldTransform().matrix()
+
+
+# -- building -------------------------------------------------------------------------
+def test_scene_names(sim):
+    names = set(sim.names())
+    assert {"table01", "object01", "can", "post", f"{ROBOT}/base", f"{ROBOT}/panda_link0",
+            f"{ROBOT}/panda_hand", f"{ROBOT}/panda_leftfinger"} <= names
+    # Links without collision geometry are no collision bodies.
+    assert f"{ROBOT}/panda_link8" not in names and f"{ROBOT}/panda_grasptarget" not in names
+    assert set(sim.robot_names(ROBOT)) == {n for n in names if n.startswith(f"{ROBOT}/")}
+
+
+def test_initial_state_is_tucked_open_and_collision_free(sim, desc):
+    assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
+    fingers = [sim._robots[ROBOT].skeleton.getJoint(j).getPosition(0) for j in desc.hands[HAND].finger_joints]
+    assert fingers == pytest.approx(desc.hands[HAND].finger_open)
+    assert sim.collisions() == []
+
+
+def test_urdf_found_without_pybullet(desc):
+    urdf, dirs = resolve_urdf(desc.urdf)
+    assert urdf.name == "panda.urdf" and urdf.is_file()
+    assert dirs["meshes"] == urdf.parent / "meshes"
+
+
+def test_mesh_warnings_stay_off_stderr():
+    code = textwrap.dedent("""
+        from skelcsp.backends.dart._sim import DartSimulator
+        from skelcsp.plugins.robots import mobile_panda
+        from skelcsp.schemas.scene import Scene
+        scene = Scene.model_validate({"robots": {"r": {"plugin": "mobile-panda"}}})
+        sim = DartSimulator()
+        sim.load(scene, {"r": mobile_panda()})
+        sim.close()
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == "" and done.stdout == ""
+
+
+def test_choosing_dart_never_imports_pybullet():
+    code = textwrap.dedent("""
+        import sys
+        from skelcsp.plugins import load_backend, load_robot
+        from skelcsp.schemas.scene import Scene
+        cls = load_backend("dart")
+        scene = Scene.model_validate({"robots": {"r": {"plugin": "mobile-panda"}}})
+        backend = cls(scene, {"r": load_robot("mobile-panda")}, seed=0)
+        backend.close()
+        leaked = sorted(m for m in sys.modules if m.split(".")[0] in ("pybullet", "pybullet_data"))
+        print(leaked)
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
+
+
+def test_close_is_idempotent(desc):
+    s = DartSimulator()
+    s.load(_scene(), {ROBOT: desc})
+    s.close()
+    s.close()
+    with pytest.raises(RuntimeError):
+        s.collisions()
+
+
+# -- kinematics -----------------------------------------------------------------------
+def test_base_pose_moves_the_whole_robot(sim):
+    local = _fk_matrix(sim)
+    rng = random.Random(7)
+    for _ in range(50):
+        # Random yaws give Poses whose rounded quaternions DART would reject unless
+        # renormalised (see _pose_matrix): every one must move the robot.
+        base = Pose.from_xy_yaw(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-math.pi, math.pi))
+        sim.set_base(ROBOT, base)
+        expected = base.matrix() @ local
+        got = _fk_matrix(sim)
+        assert np.abs(got - expected).max() < 1e-5
+
+
+def test_mount_and_end_effector_frame(sim, desc):
+    sim.set_base(ROBOT, Pose.from_xy_yaw(0.0, 0.0, 0.0))
+    link0 = sim._robots[ROBOT].links["panda_link0"].getWorldTransform().matrix()
+    assert link0[:3, 3] == pytest.approx(desc.base.mount)
+    # All joints at zero: the Panda's grasp target is 0.088 m forward and 1.033 m above
+    # link0 (0.333 + 0.316 + 0.384 - 0.107 - 0.105 + link heights), pointing down.
+    sim.set_arm(ROBOT, HAND, [0.0] * 7)
+    fk = _fk_matrix(sim)
+    assert fk[:3, 3] == pytest.approx([0.088, 0.0, 0.3 + 0.333 + 0.316 + 0.384 - 0.107 - 0.105], abs=1e-6)
+    assert fk[:3, 2] == pytest.approx([0.0, 0.0, -1.0], abs=1e-9)
+
+
+def test_fk_ik_round_trip(sim):
+    sim.set_base(ROBOT, Pose.from_xy_yaw(0.3, -0.2, 0.4))
+    limits = sim.arm_limits(ROBOT, HAND)
+    assert len(limits) == 7 and all(lo < hi for lo, hi in limits)
+    rng = random.Random(1)
+    solved = 0
+    for k in range(40):
+        q = [rng.uniform(lo, hi) for lo, hi in limits]
+        sim.set_arm(ROBOT, HAND, q)
+        target = sim.end_effector(ROBOT, HAND)
+        want = _fk_matrix(sim)
+        sim.set_arm(ROBOT, HAND, sim._robots[ROBOT].hands[HAND].tuck)
+        found = sim.solve_ik(ROBOT, HAND, target, random.Random(k))
+        if found is None:
+            continue
+        solved += 1
+        assert sim.arm_config(ROBOT, HAND) == pytest.approx(found)
+        assert all(lo <= v <= hi for v, (lo, hi) in zip(found, limits))
+        got = _fk_matrix(sim)
+        assert np.linalg.norm(got[:3, 3] - want[:3, 3]) <= 1e-3 + 1e-6
+        cos = (np.trace(got[:3, :3].T @ want[:3, :3]) - 1) / 2
+        assert math.acos(min(1.0, cos)) <= 0.01 + 2e-6
+    assert solved >= 38
+
+
+def test_ik_is_deterministic_and_moves_only_the_arm(sim, desc):
+    sim.set_base(ROBOT, Pose.from_xy_yaw(0.2, 0.0, 0.0))
+    target = Pose.from_matrix(np.array([[0, 0, 1, 0.75], [0, 1, 0, 0.05], [-1, 0, 0, 0.75], [0, 0, 0, 1.0]]))
+    skel = sim._robots[ROBOT].skeleton
+    fingers = [skel.getJoint(j).getPosition(0) for j in desc.hands[HAND].finger_joints]
+    base_before = sim._robots[ROBOT].links["base"].getWorldTransform().matrix()
+    answers = []
+    for _ in range(2):
+        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+        answers.append(sim.solve_ik(ROBOT, HAND, target, random.Random(42)))
+    assert answers[0] is not None and answers[0] == answers[1]
+    assert [skel.getJoint(j).getPosition(0) for j in desc.hands[HAND].finger_joints] == fingers
+    assert np.array_equal(sim._robots[ROBOT].links["base"].getWorldTransform().matrix(), base_before)
+
+
+def test_ik_out_of_reach_fails_and_restores_the_arm(sim, desc):
+    sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+    far = Pose((5.0, 0.0, 1.0))
+    assert sim.solve_ik(ROBOT, HAND, far, random.Random(0), restarts=3) is None
+    assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
+
+
+def test_unknown_names_suggest(sim):
+    with pytest.raises(KeyError, match="gripper"):
+        sim.set_arm(ROBOT, "griper", [0.0] * 7)
+    with pytest.raises(KeyError, match="object01"):
+        sim.set_object_pose("object1", Pose())
+    with pytest.raises(KeyError, match="table01"):
+        sim.collisions(["tabel01"])
+
+
+# -- collisions -----------------------------------------------------------------------
+def test_named_pairs_robot_and_scene(sim):
+    # Base box (0.5 x 0.5, on the floor) driven into the post.
+    sim.set_base(ROBOT, Pose.from_xy_yaw(-1.0, 0.8, 0.0))
+    assert sim.collisions([ROBOT]) == [("post", f"{ROBOT}/base")]
+    assert sim.collisions(["post"]) == [("post", f"{ROBOT}/base")]
+    assert sim.collisions(["table01"]) == []
+    assert sim.collisions([ROBOT], ignore=frozenset({frozenset(("post", f"{ROBOT}/base"))})) == []
+
+
+def test_object_pairs_and_parking(sim):
+    # object01 sunk into the table top, and the can moved onto it.
+    sim.set_object_pose("object01", Pose((0.9, 0.0, 0.6)))
+    sim.set_object_pose("can", Pose((0.92, 0.0, 0.6)))
+    assert sim.collisions(["object01"]) == [("can", "object01"), ("object01", "table01")]
+    assert ("can", "table01") in sim.collisions()
+    sim.set_object_pose("can", None)
+    assert sim.collisions(["can"]) == []
+    assert sim.object_pose("can").xyz[2] < -10
+
+
+def test_table_legs_collide(sim):
+    # The table spans x 0.7..1.3, y -0.4..0.4 with legs at its corners: the base box
+    # (0.3 m high) under the top's middle is free, at a corner it hits a leg.
+    base = f"{ROBOT}/base"
+    sim.set_base(ROBOT, Pose.from_xy_yaw(1.0, 0.0, 0.0))
+    assert (base, "table01") not in sim.collisions([base])
+    assert (f"{ROBOT}/panda_link1", "table01") in sim.collisions([ROBOT])  # the arm hits the top
+    sim.set_base(ROBOT, Pose.from_xy_yaw(0.7, 0.4, 0.0))
+    assert sim.collisions([base]) == [(base, "table01")]
+
+
+def test_self_collision_reported_allowed_pairs_never(sim, desc):
+    sim.set_base(ROBOT, Pose.from_xy_yaw(-0.5, -1.0, 0.0))
+    rng = random.Random(5)
+    limits = sim.arm_limits(ROBOT, HAND)
+    allowed = {frozenset((f"{ROBOT}/{a}", f"{ROBOT}/{b}")) for a, b in desc.allowed_collisions}
+    self_pairs = 0
+    for _ in range(300):
+        sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
+        for a, b in sim.collisions([ROBOT]):
+            assert a < b
+            if a.startswith(f"{ROBOT}/") and b.startswith(f"{ROBOT}/"):
+                self_pairs += 1
+                assert frozenset((a, b)) not in allowed
+                # Adjacent links are filtered, through shapeless links too (link7-hand).
+                assert frozenset((a, b)) != frozenset((f"{ROBOT}/panda_link6", f"{ROBOT}/panda_link7"))
+    assert self_pairs > 10
+
+
+def test_margin_is_a_distance(sim):
+    # The base box's left face is at y = 0.25 (the tucked arm stays within |y| < 0.15);
+    # put it 5 mm from the post's -y face.
+    sim.set_base(ROBOT, Pose.from_xy_yaw(-1.0, 1.0 - 0.05 - 0.25 - 0.005, 0.0))
+    pair = ("post", f"{ROBOT}/base")
+    assert sim.collisions([ROBOT]) == []
+    assert sim.collisions([ROBOT], margin=0.004) == []
+    assert sim.collisions([ROBOT], margin=0.006) == [pair]
+    # Every pair: the resting objects stand 1 mm above the table, inside the margin too.
+    assert sim.collisions(None, margin=0.006) == [("can", "table01"), ("object01", "table01"), pair]
+    assert sim.collisions(None, margin=0.0009) == []
+    assert sim.collisions([ROBOT], margin=0.006, ignore=frozenset({frozenset(pair)})) == []
+
+
+def test_margin_leaves_self_pairs_to_contact(sim, desc):
+    # The tuck holds the hand about 2-3 cm from link6 and link5: contact only.
+    sim.set_base(ROBOT, Pose.from_xy_yaw(-0.5, -1.0, 0.0))
+    sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+    assert sim.collisions([ROBOT], margin=0.05) == []
+
+
+def test_meshes_are_hollow(desc):
+    # FCL checks the Panda's triangle meshes as surfaces (PyBullet would use their convex
+    # hulls): a small cube entirely inside panda_link0 touches no triangle.
+    s = DartSimulator()
+    s.load(_scene(objects={"cube": {"shape": "box", "size": [0.02, 0.02, 0.02], "xyz": [5.0, 5.0, 0.1]}}),
+           {ROBOT: desc})
+    try:
+        s.set_base(ROBOT, Pose.from_xy_yaw(0.0, 0.0, 0.0))
+        s.set_object_pose("cube", Pose((0.0, 0.0, 0.3 + 0.06)))
+        assert s.collisions(["cube"]) == []
+        s.set_object_pose("cube", Pose((0.0, 0.08, 0.3 + 0.06)))  # straddling link0's shell
+        assert s.collisions(["cube"]) == [("cube", f"{ROBOT}/panda_link0")]
+    finally:
+        s.close()
