@@ -16,11 +16,11 @@ slower, see NOTES). FCL treats meshes as triangle soups: they are *hollow*, unli
 PyBullet's convex hulls, so a body entirely inside a link mesh does not collide with it.
 Boxes and cylinders are FCL primitives and solid.
 
-Clearance margins are exact distance queries, not inflated shapes: candidate pairs are
-pruned by world-space bounding boxes (a pair whose boxes are ``margin`` apart cannot be
-closer), and FCL measures the distance of each remaining pair. The margin applies between
-different bodies; a robot's own links are checked for contact only (as in the PyBullet
-backend).
+Clearance margins are exact distance queries; inflated shapes only find the candidates:
+each shape has a box proxy (its bounding box grown by half the margin), the proxies that
+overlap name the pairs that may be closer than the margin, and FCL measures the distance
+of each such pair. The margin applies between different bodies; a robot's own links are
+checked for contact only (as in the PyBullet backend).
 """
 
 from __future__ import annotations
@@ -69,6 +69,8 @@ _IK_LINEAR_BOUND = 1e-4
 _IK_ANGULAR_BOUND = 1e-3
 # Enough contact slots for every colliding pair of a cluttered scene (one per pair).
 _MAX_CONTACTS = 4096
+# Distinct margins whose proxies are kept (a planner uses one or two).
+_MAX_PROXY_SETS = 4
 
 
 # -- small helpers --------------------------------------------------------------------
@@ -85,8 +87,8 @@ def _pose_matrix(pose: Pose) -> np.ndarray:
     up to ~1e-6 and ``Pose.matrix()`` is not quite a rotation. DART 6.20's
     ``Joint::setTransformFromParentBodyNode`` then rejects the transform (logging
     "Non-finite transform rejected ... Keeping existing transform") and the body
-    silently stays where it was; measured: 3 of 20 random base poses. Renormalising the
-    quaternion first gives a rotation DART accepts.
+    silently stays where it was; measured: 79 of 200 random base poses. Renormalising
+    the quaternion first gives a rotation DART accepts.
     """
     x, y, z, w = np.asarray(pose.quat, dtype=float) / np.linalg.norm(pose.quat)
     m = np.eye(4)
@@ -229,7 +231,6 @@ class _Unit:
 
     name: str
     owner: str            # robot or scene body (skeleton) it belongs to
-    link: str             # body node name (the link, for a robot)
     shape_node: object
     center: np.ndarray    # local bounding box, in the shape node's frame
     half: np.ndarray
@@ -254,17 +255,19 @@ class _Robot:
     hands: dict[str, _Hand] = field(default_factory=dict)
     links: dict[str, object] = field(default_factory=dict)
     parent: dict[str, str] = field(default_factory=dict)            # link -> parent link
-    adjacent: dict[str, str] = field(default_factory=dict)          # link -> nearest shaped ancestor
-    allowed: set[frozenset[str]] = field(default_factory=set)       # link pairs that may touch
 
 
 @dataclass
-class _Selection:
-    """A cached query set: its collision group and the unit pairs distances may test."""
+class _Proxies:
+    """Margin proxies: per unit, a box around its local bounding box grown by half a
+    margin on every side, on the same body so it moves along. Two proxies overlap
+    whenever their shapes are closer than the margin (the midpoint of the closest points
+    lies in both), so one FCL contact query over the proxies finds every candidate pair
+    in C++; the candidates are then measured exactly."""
 
-    group: object | None
-    rows: np.ndarray      # unit indices of the query bodies
-    allowed: np.ndarray   # rows x units: pairs of two bodies a margin applies to, once each
+    group: object
+    nodes: list                  # the proxy shape nodes, by unit index
+    unit_of_frame: dict[int, int]  # id() of a proxy node -> unit index
 
 
 class DartSimulator:
@@ -292,16 +295,15 @@ class DartSimulator:
         self._parking: dict[str, np.ndarray] = {}   # movable object -> its parking pose
         self._bodies: dict[str, object] = {}        # every scene body -> skeleton
         self._units: list[_Unit] = []
-        self._unit_of_frame: dict[str, int] = {}
+        self._unit_of_frame: dict[int, int] = {}   # id() of a shape node -> unit index
         self._units_of: dict[str, list[int]] = {}   # a queryable name -> its units
-        self._selections: dict[frozenset[str] | None, _Selection] = {}
+        self._selections: dict[frozenset[str], list[bool]] = {}
         self._pair_groups: dict[tuple[int, int], object] = {}
         self._owner_units: dict[str, list[int]] = {}
-        self._aabb_min = np.zeros((0, 3))
-        self._aabb_max = np.zeros((0, 3))
-        self._centers = np.zeros((0, 3))
-        self._halves = np.zeros((0, 3))
-        self._stale: set[str] = set()
+        self._proxies: dict[float, _Proxies] = {}   # margin -> proxies, oldest first
+        self._proxy_filter = None
+        self._proxy_option = None
+        self._proxy_count = 0
 
     # -- building ---------------------------------------------------------------------
     def load(self, scene: Scene, robots: dict[str, RobotDescription]) -> None:
@@ -332,23 +334,30 @@ class DartSimulator:
         self._everything = self._detector.createCollisionGroup()
         for unit in self._units:
             self._everything.addShapeFrame(unit.shape_node)
-        self._aabb_min = np.zeros((len(self._units), 3))
-        self._aabb_max = np.zeros((len(self._units), 3))
-        self._centers = np.array([u.center for u in self._units]).reshape(-1, 3)
-        self._halves = np.array([u.half for u in self._units]).reshape(-1, 3)
         for i, unit in enumerate(self._units):
             self._owner_units.setdefault(unit.owner, []).append(i)
-        self._stale = set(self._owner_units)
+        # Margin proxies of one robot never pair up: the margin is a clearance between
+        # bodies, and links of one arm sit millimetres apart by design.
+        self._proxy_filter = dart.collision.BodyNodeCollisionFilter()
+        for robot in self._robots.values():
+            links = list(robot.links.values())
+            for i, a in enumerate(links):
+                for b in links[i + 1:]:
+                    self._proxy_filter.addBodyNodePairToBlackList(a, b)
+        self._proxy_option = dart.collision.CollisionOption(True, _MAX_CONTACTS, self._proxy_filter)
+        self._proxy_option.maxNumContactsPerPair = 1
 
-    def _add_unit(self, name: str, owner: str, shape_node, body_node) -> None:
+    def _add_unit(self, name: str, owner: str, shape_node) -> None:
         index = len(self._units)
-        # Shape node names are only unique within a skeleton; contacts are mapped back
-        # to units through a name unique in the whole scene.
+        # Contacts are mapped back to units by the identity of the shape node object:
+        # pybind11 hands out the registered wrapper of a C++ object while it is alive
+        # (these are kept alive in self._units), and ShapeNode.getName() costs ~10 us a
+        # call against ~0.4 us for getShapeFrame(). Names stay unique for readability.
         shape_node.setName(f"skelcsp#{index}")
         box = shape_node.getShape().getBoundingBox()
         lo, hi = np.asarray(box.getMin(), float), np.asarray(box.getMax(), float)
-        self._units.append(_Unit(name, owner, body_node.getName(), shape_node, (lo + hi) / 2, (hi - lo) / 2))
-        self._unit_of_frame[shape_node.getName()] = index
+        self._units.append(_Unit(name, owner, shape_node, (lo + hi) / 2, (hi - lo) / 2))
+        self._unit_of_frame[id(shape_node)] = index
         self._units_of.setdefault(name, []).append(index)
         if name != owner:
             self._units_of.setdefault(owner, []).append(index)
@@ -367,7 +376,7 @@ class DartSimulator:
         node = body.createShapeNode(shape)
         node.createCollisionAspect()
         node.setRelativeTransform(_iso(offset))
-        self._add_unit(owner, owner, node, body)
+        self._add_unit(owner, owner, node)
 
     def _add_plane(self, name: str, plane: Plane) -> None:
         _, body = self._fixed_skeleton(name, _xyz_yaw(*plane.center, 0.0, plane.yaw))
@@ -442,7 +451,7 @@ class DartSimulator:
                     f"{len(shapes)} loaded (a mesh or package:// folder is missing; known "
                     f"packages: {', '.join(f'{k}={v}' for k, v in package_dirs.items()) or 'none'})")
             for shape in shapes:
-                self._add_unit(f"{name}/{body.getName()}", name, shape, body)
+                self._add_unit(f"{name}/{body.getName()}", name, shape)
 
         skeleton.enableSelfCollisionCheck()
         skeleton.disableAdjacentBodyCheck()
@@ -457,11 +466,9 @@ class DartSimulator:
             while up is not None and up not in shaped:
                 up = robot.parent.get(up)
             if up is not None:
-                robot.adjacent[link] = up
                 self._filter.addBodyNodePairToBlackList(robot.links[link], robot.links[up])
         for a, b in desc.allowed_collisions:
             self._filter.addBodyNodePairToBlackList(self._link(robot, a), self._link(robot, b))
-            robot.allowed.add(frozenset((a, b)))
 
         for joint, value in desc.fixed_joints.items():
             self._joint_dof(skeleton, joint, urdf).setPosition(float(value))
@@ -530,9 +537,8 @@ class DartSimulator:
             self._everything.removeAllShapeFrames()
         for group in self._pair_groups.values():
             group.removeAllShapeFrames()
-        for selection in self._selections.values():
-            if selection.group is not None:
-                selection.group.removeAllShapeFrames()
+        for proxies in self._proxies.values():
+            proxies.group.removeAllShapeFrames()
         self._reset()
 
     # -- robot state --------------------------------------------------------------------
@@ -551,14 +557,12 @@ class DartSimulator:
         """Put the robot's base frame (on the floor) at ``base``."""
         r = self._robot(robot)
         r.base_joint.setTransformFromParentBodyNode(_iso(_pose_matrix(base)))
-        self._stale.add(robot)
 
     def _set_arm(self, robot: _Robot, hand: str, q: Sequence[float]) -> None:
         h = robot.hands[hand]
         if len(q) != len(h.dofs):
             raise ValueError(f"hand {hand!r} has {len(h.dofs)} arm joints, got {len(q)} values")
         robot.skeleton.setPositions(h.dofs, np.asarray(q, dtype=float))
-        self._stale.add(robot.name)
 
     def set_arm(self, robot: str, hand: str, q: Sequence[float]) -> None:
         """Set the hand's arm joints (in the description's order)."""
@@ -596,7 +600,6 @@ class DartSimulator:
         goal = _pose_matrix(target)
         h.target.setTransform(_iso(goal))
         start = r.skeleton.getPositions(h.dofs)
-        self._stale.add(robot)
         middle = [(lo + hi) / 2 for lo, hi in h.limits]
         for attempt in range(1 + max(0, restarts)):
             if attempt == 0:
@@ -631,7 +634,6 @@ class DartSimulator:
             raise KeyError(f"unknown movable object {name!r}: {did_you_mean(name, self._objects)}")
         matrix = self._parking[name] if pose is None else _pose_matrix(pose)
         self._objects[name].setTransformFromParentBodyNode(_iso(matrix))
-        self._stale.add(name)
 
     def object_pose(self, name: str) -> Pose:
         """Where a movable object's centre is now."""
@@ -649,66 +651,47 @@ class DartSimulator:
         return sorted({self._units[i].name for i in self._owner_units.get(robot, ())})
 
     # -- collisions ------------------------------------------------------------------------
-    def _counts(self, i: int, j: int) -> bool:
-        """Whether a pair of units is checked at all; the same rules as the DART filter
-        the contact query runs with (same body, adjacent links, allowed pairs)."""
-        a, b = self._units[i], self._units[j]
-        if a.name == b.name:  # one link, or two parts of one scene body
-            return False
-        if a.owner != b.owner:
-            return True
-        robot = self._robots[a.owner]
-        if robot.adjacent.get(a.link) == b.link or robot.adjacent.get(b.link) == a.link:
-            return False
-        return frozenset((a.link, b.link)) not in robot.allowed
-
-    def _selection(self, bodies: Sequence[str] | None) -> _Selection:
-        key = None if bodies is None else frozenset(bodies)
-        cached = self._selections.get(key)
-        if cached is not None:
-            return cached
-        n = len(self._units)
-        if key is None:
-            rows = np.arange(n)
-            group = None
-        else:
-            picked: set[int] = set()
+    def _selection(self, bodies: Sequence[str]) -> list[bool]:
+        """Unit index -> whether ``bodies`` names it (cached per set of names)."""
+        key = frozenset(bodies)
+        members = self._selections.get(key)
+        if members is None:
+            members = [False] * len(self._units)
             for name in key:
                 if name not in self._units_of:
                     raise KeyError(f"no collision body {name!r}: {did_you_mean(name, self._units_of)}")
-                picked.update(self._units_of[name])
-            rows = np.array(sorted(picked), dtype=int)
-            group = self._detector.createCollisionGroup()
-            for i in rows:
-                group.addShapeFrame(self._units[i].shape_node)
-        in_rows = np.zeros(n, dtype=bool)
-        in_rows[rows] = True
-        allowed = np.zeros((len(rows), n), dtype=bool)
-        for r, i in enumerate(rows):
-            for j in range(n):
-                # A pair of two query units is kept once, from its lower index; the
-                # margin is a clearance between bodies, so a robot's own links are
-                # checked for contact only (see collisions()).
-                if not (in_rows[j] and j <= i) and self._units[i].owner != self._units[j].owner:
-                    allowed[r, j] = self._counts(int(i), j)
-        selection = _Selection(group, rows, allowed)
-        self._selections[key] = selection
-        return selection
+                for i in self._units_of[name]:
+                    members[i] = True
+            self._selections[key] = members
+        return members
 
-    def _refresh_boxes(self) -> None:
-        """World bounding boxes of the units whose body moved since the last margin query."""
-        if not self._stale:
-            return
-        index = [i for owner in self._stale for i in self._owner_units.get(owner, ())]
-        self._stale.clear()
-        if not index:
-            return
-        m = np.array([self._units[i].shape_node.getWorldTransform().matrix() for i in index])
-        rot = m[:, :3, :3]
-        center = np.einsum("kij,kj->ki", rot, self._centers[index]) + m[:, :3, 3]
-        half = np.einsum("kij,kj->ki", np.abs(rot), self._halves[index])
-        self._aabb_min[index] = center - half
-        self._aabb_max[index] = center + half
+    def _margin_proxies(self, margin: float) -> _Proxies:
+        proxies = self._proxies.get(margin)
+        if proxies is not None:
+            return proxies
+        if len(self._proxies) >= _MAX_PROXY_SETS:
+            # ShapeNodes cannot be deleted one by one in dartpy (only all of a body's at
+            # once): the oldest set is taken out of collision checking and left inert.
+            old = self._proxies.pop(next(iter(self._proxies)))
+            old.group.removeAllShapeFrames()
+            for node in old.nodes:
+                node.removeCollisionAspect()
+        self._proxy_count += 1
+        group = self._detector.createCollisionGroup()
+        nodes, unit_of_frame = [], {}
+        for i, unit in enumerate(self._units):
+            body = unit.shape_node.getBodyNodePtr()
+            node = body.createShapeNode(dart.dynamics.BoxShape(2 * unit.half + margin))
+            node.createCollisionAspect()
+            offset = unit.shape_node.getRelativeTransform().matrix() @ _xyz_yaw(*unit.center)
+            node.setRelativeTransform(_iso(offset))
+            node.setName(f"skelcsp-margin{self._proxy_count}#{i}")
+            unit_of_frame[id(node)] = i
+            group.addShapeFrame(node)
+            nodes.append(node)
+        proxies = _Proxies(group, nodes, unit_of_frame)
+        self._proxies[margin] = proxies
+        return proxies
 
     def _distance(self, i: int, j: int) -> float:
         # CollisionGroup.distance measures every pair inside one group, and dartpy binds
@@ -730,9 +713,11 @@ class DartSimulator:
         links; None: every pair). Self-collisions of a robot count, except the pairs its
         description allows and adjacent links. Pairs in ``ignore`` are skipped.
 
-        Contacts come from one FCL query. With a ``margin``, pairs of two different
-        bodies (robot and scene, two scene bodies, two robots) whose world bounding
-        boxes are closer than it are measured exactly by FCL distance as well. A robot's
+        Contacts come from one FCL query over the whole scene (cheaper than a query of
+        the named bodies against the rest: that updates two broad-phase structures).
+        With a ``margin``, a second FCL query over the margin proxies (:class:`_Proxies`)
+        finds the pairs of two different bodies (robot and scene, two scene bodies, two
+        robots) that may be closer than it, and FCL's distance decides each. A robot's
         own links are checked for contact only, whatever the margin: the margin is a
         clearance against the world, and FCL's mesh-mesh distance costs 0.1-0.9 ms a
         pair (Panda links), which would make one margin check cost ~2.5 ms instead of
@@ -742,27 +727,29 @@ class DartSimulator:
             raise ValueError("margin must not be negative")
         if self._everything is None:
             raise RuntimeError("load() a scene first")
-        selection = self._selection(bodies)
+        members = None if bodies is None else self._selection(bodies)
         result = dart.collision.CollisionResult()
-        if selection.group is None:
-            self._everything.collide(self._option, result)
-        else:
-            selection.group.collide(self._everything, self._option, result)
+        self._everything.collide(self._option, result)
         found: set[frozenset[str]] = set()
+        units = self._unit_of_frame
         for contact in result.getContacts():
-            a = self._units[self._unit_of_frame[contact.collisionObject1.getShapeFrame().getName()]]
-            b = self._units[self._unit_of_frame[contact.collisionObject2.getShapeFrame().getName()]]
-            found.add(frozenset((a.name, b.name)))
+            i = units[id(contact.collisionObject1.getShapeFrame())]
+            j = units[id(contact.collisionObject2.getShapeFrame())]
+            if members is None or members[i] or members[j]:
+                found.add(frozenset((self._units[i].name, self._units[j].name)))
         if margin > 0:
-            self._refresh_boxes()
-            rows = selection.rows
-            lo, hi = self._aabb_min[rows], self._aabb_max[rows]
-            gap = np.maximum(0.0, np.maximum(lo[:, None, :] - self._aabb_max[None, :, :],
-                                             self._aabb_min[None, :, :] - hi[:, None, :]))
-            near = (np.einsum("ijk,ijk->ij", gap, gap) < margin * margin) & selection.allowed
-            for r, j in zip(*np.nonzero(near)):
-                i = int(rows[r])
-                pair = frozenset((self._units[i].name, self._units[int(j)].name))
-                if pair not in found and self._distance(i, int(j)) < margin:
+            proxies = self._margin_proxies(float(margin))
+            result = dart.collision.CollisionResult()
+            proxies.group.collide(self._proxy_option, result)
+            units = proxies.unit_of_frame
+            for contact in result.getContacts():
+                i = units[id(contact.collisionObject1.getShapeFrame())]
+                j = units[id(contact.collisionObject2.getShapeFrame())]
+                if members is not None and not (members[i] or members[j]):
+                    continue
+                a, b = self._units[i], self._units[j]
+                pair = frozenset((a.name, b.name))
+                if a.owner != b.owner and pair not in found and pair not in ignore \
+                        and self._distance(i, j) < margin:
                     found.add(pair)
         return sorted(tuple(sorted(pair)) for pair in found if pair not in ignore)

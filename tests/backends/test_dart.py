@@ -50,8 +50,7 @@ def sim(desc):
 
 
 def _fk_matrix(sim, robot=ROBOT, hand=HAND) -> np.ndarray:
-    # The DART frame itself, not a Pose: Pose rounds its quaternion to 6 digits, and
-    # Pose.distance's 2*acos(|dot|) turns that into up to ~3 mrad of apparent rotation.
+    # The DART frame itself, not a Pose (which rounds to a micrometre and 1e-6).
     return sim._robots[robot].hands[hand].end_effector.getWorldTransform().matrix()
 
 
