@@ -117,6 +117,7 @@ class GeometricBackend:
         self.sim.load(scene, robots)
         self._closed = False
         self._ik_memo: dict[tuple, tuple | None] = {}
+        self._restarts: dict[tuple, list[tuple]] = {}
         self._objects: dict[str, object] = {}
         self._bases: dict[str, Pose] = {}
         self._arms: dict[tuple[str, str], tuple] = {}
@@ -167,6 +168,23 @@ class GeometricBackend:
     # -- staging --------------------------------------------------------------------------
     def _tuck(self, robot: str, hand: str) -> tuple:
         return tuple(self.robots[robot].hands[hand].tuck)
+
+    def _restart_set(self, robot: str, hand: str, n: int) -> list[tuple]:
+        """The random restart configurations, one fixed list per arm (drawn once from the
+        backend seed): every target restarts from the same configurations, so nearby
+        targets that need a restart land on the same branch, as with the seeds."""
+        key = (robot, hand, n)
+        found = self._restarts.get(key)
+        if found is None:
+            rng = random.Random(planning.stable_seed(self.seed, "ik-restarts", robot, hand))
+            limits = self.sim.arm_limits(robot, hand)
+            found = [tuple(rng.uniform(a, b) for a, b in limits) for _ in range(n)]
+            self._restarts[key] = found
+        return found
+
+    def _seeds(self, robot: str, hand: str) -> list[tuple]:
+        h = self.robots[robot].hands[hand]
+        return [tuple(s) for s in h.ik_seeds] or [tuple(h.tuck)]
 
     def _set_base(self, robot: str, base: Pose) -> None:
         if self._bases.get(robot) != base:
@@ -277,23 +295,47 @@ class GeometricBackend:
         self._set_base(robot, base)
         rng = random.Random(planning.stable_seed(self.seed, "ik", key))
         restarts = self.options.ik_restarts
-        kwargs = {"restarts": restarts} if self._ik_takes_restarts else {}
         limits = self.sim.arm_limits(robot, hand)
         found = None
-        # A solution whose arm hits its own body or base is useless whatever the world:
-        # look further (from fresh random starts) instead of failing later.
-        for attempt in range(3):
-            start = self._tuck(robot, hand) if attempt == 0 else tuple(rng.uniform(a, b) for a, b in limits)
+        # The restarts are run here, one descent per simulator call, so that a solution
+        # whose arm hits its own body or base (useless whatever the world) counts as a
+        # failed attempt and the next start is tried. The description's IK seeds come
+        # first (a natural arm pose): nearby targets then tend to land on the same IK
+        # branch, so the straight joint-space motion between them is usually valid.
+        #
+        # When no seed descends to a solution, every restart is run and the solution
+        # nearest the first seed (in joint space) is kept rather than the first one found:
+        # the first is an arbitrary IK branch, and two nearby targets (a grasp and its
+        # pre-grasp) solved on different branches have no short joint-space motion
+        # between them, so their path check would fail after the whole planning timeout.
+        # The choice is a function of the target alone: deterministic, and independent
+        # of earlier queries.
+        seeds = self._seeds(robot, hand)
+        if self._ik_takes_restarts:
+            randoms, per_call = restarts, {"restarts": 0}
+        else:  # a simulator that runs its own restarts
+            randoms, per_call = 2, {}
+        candidates = []
+        restart_set = self._restart_set(robot, hand, randoms)
+        for attempt in range(len(seeds) + randoms):
+            seeded = attempt < len(seeds)
+            start = seeds[attempt] if seeded else restart_set[attempt - len(seeds)]
             self.sim.set_arm(robot, hand, start)
             self._arms.pop((robot, hand), None)
-            q = self.sim.solve_ik(robot, hand, target, rng, **kwargs)
+            q = self.sim.solve_ik(robot, hand, target, rng, **per_call)
             if q is None:
-                break
+                continue
             q = tuple(float(v) for v in q)
             self.sim.set_arm(robot, hand, q)
-            if not self._self_pairs(robot):
+            if self._self_pairs(robot):
+                continue
+            if seeded:
                 found = q
                 break
+            candidates.append(q)
+        if found is None and candidates:
+            ref = seeds[0]
+            found = min(candidates, key=lambda c: sum((a - b) ** 2 for a, b in zip(c, ref)))
         self._arms.pop((robot, hand), None)
         self._ik_memo[key] = found
         return found

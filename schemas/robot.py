@@ -52,6 +52,10 @@ class HandDescription(_Strict):
     gripper_links: tuple[str, ...] = Field(
         (), description="Links allowed to touch the object being grasped or held")
     tuck: tuple[float, ...] = Field(description="Arm configuration for base moves")
+    ik_seeds: tuple[tuple[float, ...], ...] = Field(
+        (), description="Arm configurations IK descends from first, in order, before random "
+        "restarts (default: the tuck). A natural pose of the arm keeps nearby targets on one "
+        "IK branch; a compact tuck is usually a poor seed")
 
 
 class RobotDescription(_Strict):

@@ -95,6 +95,9 @@ class _Arm:
     prismatic: np.ndarray        # (n,) bool
     fingers: list[int]
     finger_open: list[float]
+    dofs: list[int]              # positions of the arm joints in calculateInverseKinematics' result
+    lo: np.ndarray = field(default=None)
+    hi: np.ndarray = field(default=None)
 
 
 @dataclass
@@ -121,6 +124,7 @@ class PyBulletSimulator:
         self._owner: dict[int, str] = {}               # uid -> robot name, for robot bodies
         self._park: dict[str, tuple[float, float, float]] = {}
         self._env_uids: list[int] = []                 # every uid, for distance queries
+        self._links: dict[int, list[int]] = {}         # uid -> its links that have shapes
 
     # -- building -------------------------------------------------------------------------
     def load(self, scene: Scene, robots: dict[str, RobotDescription]) -> None:
@@ -154,10 +158,9 @@ class PyBulletSimulator:
                 self.set_arm(rname, hand, h.tuck)
 
     def _add(self, name: str, uid: int) -> None:
-        pb = self._pb
         self._uids[name] = uid
-        for link in range(-1, pb.getNumJoints(uid, physicsClientId=self._client)):
-            self._names[(uid, link)] = name
+        self._names[(uid, -1)] = name
+        self._links[uid] = [-1]
         self._env_uids.append(uid)
 
     def _plane(self, plane: Plane) -> int:
@@ -234,6 +237,8 @@ class PyBulletSimulator:
             parent[j] = info[16]
         for link in range(-1, n):
             has_shape[link] = bool(pb.getCollisionShapeData(uid, link, physicsClientId=cid))
+        # calculateInverseKinematics answers one value per movable joint, in joint order.
+        movable = [j for j in range(n) if pb.getJointInfo(uid, j, physicsClientId=cid)[2] != pb.JOINT_FIXED]
         box_uid = None
         if not desc.base.urdf_is_base:
             half = [s / 2 for s in desc.base.size]
@@ -246,10 +251,12 @@ class PyBulletSimulator:
             self._names[(uid, link)] = full
         self._owner[uid] = rname
         self._env_uids.append(uid)
+        self._links[uid] = [link for link in range(-1, n) if has_shape[link]]
         if box_uid is not None:
             self._names[(box_uid, -1)] = f"{rname}/base"
             self._owner[box_uid] = rname
             self._env_uids.append(box_uid)
+            self._links[box_uid] = [-1]
             robot.allowed.add(frozenset({f"{rname}/base", link_names[-1]}))
         # Adjacent links never count: a link and its nearest ancestor that has collision
         # geometry (the Panda's link7 and hand are joined through the shapeless link8).
@@ -286,7 +293,9 @@ class PyBulletSimulator:
                 prism.append(info[2] == pb.JOINT_PRISMATIC)
             fingers = [by_joint[j] for j in hand.finger_joints]
             arm = _Arm(joints, limits, by_link[hand.end_effector], np.asarray(axes, float),
-                       np.asarray(prism, bool), fingers, list(hand.finger_open))
+                       np.asarray(prism, bool), fingers, list(hand.finger_open),
+                       [movable.index(j) for j in joints],
+                       np.array([a for a, _ in limits]), np.array([b for _, b in limits]))
             for j, v in zip(fingers, hand.finger_open):
                 pb.resetJointState(uid, j, v, physicsClientId=cid)
             robot.arms[hname] = arm
@@ -354,64 +363,78 @@ class PyBulletSimulator:
 
         The first attempt starts from the arm's current configuration, each of the
         ``restarts`` others from a configuration drawn from ``rng`` (a ``random.Random``).
-        Leaves the arm at the solution (or wherever the last attempt ended).
+        Leaves the arm at the solution, or as it was when none is found.
 
-        Damped least squares on the geometric Jacobian of the arm joints only, built from
-        the joint axes in world coordinates: PyBullet's ``calculateInverseKinematics``
-        moves every movable joint of the body (NOTES: on a PR2 it moves the torso and the
-        other arm) and ignores joint limits unless asked for null-space IK.
+        Each attempt takes PyBullet's ``calculateInverseKinematics`` (C++, about 10 us a
+        call) as a proposal, wraps it into the joint limits, and finishes with damped least
+        squares on the geometric Jacobian of the arm joints alone. The proposal alone is
+        not enough (NOTES: 0 % within 1 mm / 0.01 rad): it ignores joint limits and moves
+        every movable joint of the body (on a PR2 the torso and the other arm), so only
+        its arm joints are kept and the polish decides.
         """
         r = self._robots[robot]
         arm = r.arms[hand]
-        lo = np.array([a for a, _ in arm.limits])
-        hi = np.array([b for _, b in arm.limits])
+        lo, hi = arm.lo, arm.hi
         tp = np.asarray(target.xyz, float)
         tr = target.rotation()
-        starts = [np.asarray(self.arm_config(robot, hand), float)]
+        before = np.asarray(self.arm_config(robot, hand), float)
+        starts = [before]
         for _ in range(restarts):
             starts.append(np.array([rng.uniform(a, b) for a, b in arm.limits]))
         for q0 in starts:
-            q = self._dls(r, arm, np.clip(q0, lo, hi), tp, tr, lo, hi, tolerance)
+            q = self._propose(r, arm, np.clip(q0, lo, hi), target)
+            q = self._dls(r, arm, q, tp, tr, lo, hi, tolerance)
             if q is not None:
-                return tuple(float(v) for v in _wrap_into(q, lo, hi))
+                return tuple(float(v) for v in q)
+        self.set_arm(robot, hand, before)
         return None
 
-    def _dls(self, r: _Robot, arm: _Arm, q, tp, tr, lo, hi, tol, iters: int = 40):
+    def _propose(self, r: _Robot, arm: _Arm, q, target: Pose, rounds: int = 2):
+        pb, cid = self._pb, self._client
+        for _ in range(rounds):
+            pb.resetJointStatesMultiDof(r.arm_uid, arm.joints, [[v] for v in q], physicsClientId=cid)
+            sol = pb.calculateInverseKinematics(r.arm_uid, arm.ee, target.xyz, target.quat,
+                                                maxNumIterations=10, residualThreshold=1e-5,
+                                                physicsClientId=cid)
+            q = np.clip(_wrap_into(np.array([sol[k] for k in arm.dofs]), arm.lo, arm.hi), arm.lo, arm.hi)
+        return q
+
+    def _dls(self, r: _Robot, arm: _Arm, q, tp, tr, lo, hi, tol, iters: int = 30):
         pb, cid = self._pb, self._client
         uid = r.arm_uid
         links = arm.joints  # in PyBullet the child link of joint j has index j
+        query = links + [arm.ee]
+        revolute = ~arm.prismatic
+        eye6 = np.eye(6)
         stall_ref = None
         for it in range(iters):
             pb.resetJointStatesMultiDof(uid, links, [[v] for v in q], physicsClientId=cid)
-            states = pb.getLinkStates(uid, links + [arm.ee], computeForwardKinematics=True,
-                                      physicsClientId=cid)
+            states = pb.getLinkStates(uid, query, computeForwardKinematics=True, physicsClientId=cid)
             ee = states[-1]
             p = np.asarray(ee[4])
-            rot = _rotation(ee[5])
             ep = tp - p
-            er = _rotation_error(rot, tr)
+            er = _rotation_error(_rotation(ee[5]), tr)
             npos, nrot = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
             if npos < tol[0] and nrot < tol[1]:
                 return q
             norm = npos + 0.3 * nrot
             # Give up on an attempt that stopped converging (a joint-limit corner or a
             # singularity): a fresh restart is cheaper than more iterations here.
-            if it % 8 == 0:
-                if stall_ref is not None and norm > 0.8 * stall_ref:
+            if it % 5 == 0:
+                if stall_ref is not None and norm > 0.7 * stall_ref:
                     return None
                 stall_ref = norm
-            jac = np.empty((6, len(links)))
-            for k, s in enumerate(states[:-1]):
-                axis = _rotation(s[5]) @ arm.axes[k]
-                if arm.prismatic[k]:
-                    jac[:3, k] = axis
-                    jac[3:, k] = 0.0
-                else:
-                    jac[:3, k] = np.cross(axis, p - np.asarray(s[4]))
-                    jac[3:, k] = axis
+            # Geometric Jacobian from the joint frames (a child link's frame is its
+            # joint's frame in URDF): axis a_k in world, column [a_k x (p - o_k); a_k].
+            origins = np.array([s[4] for s in states[:-1]])
+            axes = _rotate(np.array([s[5] for s in states[:-1]]), arm.axes)
+            lever = p - origins
+            lin = np.where(revolute[:, None], _cross(axes, lever), axes)
+            ang = np.where(revolute[:, None], axes, 0.0)
+            jac = np.vstack([lin.T, ang.T])
             err = np.concatenate([ep, er])
             lam = 0.01 + 0.1 * min(norm, 1.0)
-            dq = jac.T @ np.linalg.solve(jac @ jac.T + (lam * lam) * np.eye(6), err)
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + (lam * lam) * eye6, err)
             big = float(np.abs(dq).max())
             if big > 0.4:
                 dq *= 0.4 / big
@@ -453,11 +476,20 @@ class PyBulletSimulator:
             self._keep(names[a], names[b], ignore, found)
         if margin > 0.0:
             uids = self._env_uids if sel is None else sorted({u for u, _ in sel[1]} | set(sel[0]))
+            done: set[tuple[int, int]] = set()
             for ua in uids:
                 owner = self._owner.get(ua)
-                for ub in self._env_uids:
+                # getClosestPoints costs ~15 us per body pair even far apart: ask only the
+                # bodies whose broadphase boxes come within the margin of this one's.
+                lo, hi = self._aabb(ua)
+                near = {u for u, _ in pb.getOverlappingObjects([v - margin for v in lo], [v + margin for v in hi],
+                                                               physicsClientId=cid) or ()}
+                for ub in sorted(near):
                     if ub == ua or (owner is not None and self._owner.get(ub) == owner):
                         continue
+                    if (ub, ua) in done:
+                        continue
+                    done.add((ua, ub))
                     for pt in pb.getClosestPoints(ua, ub, margin, physicsClientId=cid):
                         if pt[8] >= margin:
                             continue
@@ -466,6 +498,14 @@ class PyBulletSimulator:
                             continue
                         self._keep(names[a], names[b], ignore, found)
         return sorted(found)
+
+    def _aabb(self, uid: int):
+        """Axis-aligned box around every link of a body."""
+        pb, cid = self._pb, self._client
+        boxes = [pb.getAABB(uid, link, physicsClientId=cid) for link in self._links[uid]]
+        lo = [min(b[0][i] for b in boxes) for i in range(3)]
+        hi = [max(b[1][i] for b in boxes) for i in range(3)]
+        return lo, hi
 
     def _select(self, bodies: Sequence[str]):
         """(whole uids, (uid, link) pairs) named by ``bodies``."""
@@ -522,6 +562,20 @@ def _rotation(q) -> np.ndarray:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product (np.cross costs tens of microseconds per call)."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                     a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
+def _rotate(quats: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Each row of ``v`` rotated by the matching (x, y, z, w) quaternion row."""
+    u, w = quats[:, :3], quats[:, 3:4]
+    t = 2.0 * _cross(u, v)
+    return v + w * t + _cross(u, t)
 
 
 def _rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:

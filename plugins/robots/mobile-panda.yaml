@@ -5,8 +5,8 @@ urdf:
   path: franka_panda/panda.urdf
 base:
   type: holonomic
-  size: [0.5, 0.5, 0.3]
-  mount: [0.0, 0.0, 0.3]
+  size: [0.5, 0.5, 0.45]
+  mount: [0.1, 0.0, 0.45]
 hands:
   gripper:
     arm_joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7]
@@ -15,7 +15,9 @@ hands:
     finger_open: [0.04, 0.04]
     opening: 0.08
     gripper_links: [panda_hand, panda_leftfinger, panda_rightfinger]
-    tuck: [0.0, -1.2, 0.0, -2.8, 0.0, 1.6, 0.785]
+    tuck: [2.8, 0.0, -0.09, -3.05, 1.41, 0.69, -1.96]
+    ik_seeds:
+      - [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 reach_radius: 0.85
 allowed_collisions:
   - [base, panda_link0]
