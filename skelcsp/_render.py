@@ -1,0 +1,909 @@
+"""``skelcsp render``: pictures of a scene, of a solution, of a variable's domain, and of
+the key poses of a skeleton in order.
+
+The functions here decide *what* a picture shows -- which states, ghosts, markers and
+labels -- from a compiled skeleton and a check result (a :class:`~skelcsp.compiler.Result`
+or its saved ``to_dict()`` form); :mod:`skelcsp.backends.pybullet._render` draws them.
+
+* :func:`render_scene` -- tables, objects, obstacles, robots at their initial poses.
+* :func:`render_result` -- the solution: the robot ghosted at each bound base pose with
+  its arm at the grasp or place pose it reaches there, gripper markers at the other hand
+  poses, the object at its placement, every pose labelled by its reference name.
+* :func:`render_domain` -- the paper's Figure 7: every candidate of one variable as a
+  numbered marker, kept / removed / chosen in three colours, with the removal reasons.
+* :func:`render_frames` -- one picture per key pose, in the order the skeleton moves.
+
+Key poses follow the skeleton's motions: every path constraint (``validBasePath``,
+``validHandPath``) ends at a pose, and the world it declares (objects resting, objects
+held) is the world during that motion. Planned paths themselves are not drawn: the
+backend's path hooks return a verdict, not the path.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from skelcsp.errors import InputError, Problem, SkelcspError, did_you_mean
+
+__all__ = ["register", "render_scene", "render_result", "render_domain", "render_frames",
+           "RenderInfo", "Keyframe", "keyframes", "load_result"]
+
+DEFAULT_SIZE = (640, 480)
+TUCK = "tuck"  # skelcsp.backends.protocol.TUCK, repeated to keep this module's import light
+
+
+@dataclass
+class RenderInfo:
+    """What a render call wrote and noticed."""
+
+    paths: list[Path] = field(default_factory=list)
+    size: tuple[int, int] = DEFAULT_SIZE
+    seconds: float = 0.0
+    #: things the picture could not show as asked (an arm with no IK solution, ...)
+    notes: list[str] = field(default_factory=list)
+    #: domain view: one row per candidate, numbered as in the picture
+    rows: list[dict] = field(default_factory=list)
+    #: frames: what each picture shows, in order
+    frames: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Keyframe:
+    """A moment of the skeleton: where every robot, hand and object is."""
+
+    refs: list[str]                      # the pose references this moment shows
+    step: int | None                     # skeleton step (0-based), None for the start
+    text: str
+    bases: dict                          # robot -> Pose
+    hands: dict                          # (robot, hand) -> Pose | TUCK
+    objects: dict                        # object -> Pose (resting)
+    held: list                           # (robot, hand, object, grasp: hand pose in object frame)
+    motion: str = ""                     # "base" | "hand" | "" (start, or no motion)
+
+
+# -- results ---------------------------------------------------------------------------------
+def load_result(path: str | Path) -> dict:
+    """Read a saved ``skelcsp check --json`` result; InputError if it is not one."""
+    path = Path(path)
+    name = str(path)
+    if not path.is_file():
+        raise InputError([Problem(name, None, None, "", "result file not found",
+                                  "save one with `skelcsp check --json > result.json`")])
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise InputError([Problem(name, exc.lineno, exc.colno, "", f"not JSON: {exc.msg}",
+                                  "give the output of `skelcsp check --json`")]) from None
+    except UnicodeDecodeError:
+        raise InputError([Problem(name, None, None, "", "not a text file",
+                                  "give the output of `skelcsp check --json`")]) from None
+    return _checked_result(data, name)
+
+
+def _checked_result(data, name: str) -> dict:
+    hint = "give the output of `skelcsp check --json`"
+    if not isinstance(data, dict):
+        raise InputError([Problem(name, None, None, "", f"a result is a JSON object, not {type(data).__name__}", hint)])
+    problems = []
+    status = data.get("status")
+    if status not in ("feasible", "infeasible", "timeout"):
+        problems.append(Problem(name, None, None, "status",
+                                f"expected feasible, infeasible or timeout, got {status!r}", hint))
+    bindings = data.get("bindings", {})
+    if not isinstance(bindings, dict):
+        problems.append(Problem(name, None, None, "bindings", "expected an object of pose references", hint))
+        bindings = {}
+    for ref, b in bindings.items():
+        if not _pose_ok(b):
+            problems.append(Problem(name, None, None, f"bindings.{ref}",
+                                    "expected {\"xyz\": [x, y, z], \"quat\": [x, y, z, w], ...}", hint))
+    domains = data.get("domains", {})
+    if not isinstance(domains, dict) or not all(isinstance(v, list) for v in domains.values()):
+        problems.append(Problem(name, None, None, "domains", "expected variable -> list of candidates", hint))
+    if status == "feasible" and not bindings:
+        problems.append(Problem(name, None, None, "bindings", "a feasible result binds its pose references", hint))
+    if problems:
+        raise InputError(problems)
+    return data
+
+
+def _pose_ok(b) -> bool:
+    if not isinstance(b, dict):
+        return False
+    xyz, quat = b.get("xyz"), b.get("quat")
+    try:
+        return (len(xyz) == 3 and len(quat) == 4 and all(math.isfinite(float(v)) for v in [*xyz, *quat])
+                and any(float(v) != 0 for v in quat))
+    except (TypeError, ValueError):
+        return False
+
+
+def _as_dict(result) -> dict:
+    if isinstance(result, dict):
+        return _checked_result(result, "<result>")
+    return result.to_dict(domains=True)
+
+
+def _poses(compiled, result: dict) -> dict:
+    """Pose reference -> world Pose (or TUCK): the scene's initial poses and the result's
+    bindings, matched to the skeleton's variables case-insensitively."""
+    from skelcsp.geometry import Pose
+
+    model = compiled.model
+    poses = dict(model.constants)
+    by_lower = {k.lower(): k for k in model.variables}
+    bound = {}
+    unknown = []
+    for ref, b in result.get("bindings", {}).items():
+        var = by_lower.get(ref.lower())
+        if var is None:
+            unknown.append(ref)
+            continue
+        bound[var] = Pose(tuple(b["xyz"]), tuple(b["quat"]))
+    if result.get("status") == "feasible":
+        missing = [v for v in model.variables if v not in bound]
+        if unknown or missing:
+            what = []
+            if unknown:
+                what.append(f"binds {', '.join(unknown)}, which the skeleton does not have")
+            if missing:
+                what.append(f"leaves {', '.join(missing)} unbound")
+            raise InputError([Problem("<result>", None, None, "bindings",
+                                      "the result does not match the skeleton: it " + " and ".join(what),
+                                      "give the skeleton and scene the result was checked with")])
+    poses.update(bound)
+    return poses
+
+
+# -- key poses -------------------------------------------------------------------------------
+def _arg_types(compiled, spec) -> dict:
+    return compiled.domain.catalogue.predicates[spec.predicate].args
+
+
+def _owner(compiled, hand: str) -> str | None:
+    for r, desc in compiled.model.robots.items():
+        if hand in desc.hands:
+            return r
+    return None
+
+
+def _grasp(compiled, poses: dict, grasp_ref: str):
+    """The hand's pose in the object's frame for a held object's grasp reference: its
+    candidate is sampled relative to the object pose it was grasped at (the anchor)."""
+    from skelcsp.geometry import Pose
+
+    var = compiled.model.variables.get(grasp_ref)
+    anchor = var.domain[0].anchor if var is not None and var.domain else None
+    if anchor is None or not isinstance(poses.get(anchor), Pose) or not isinstance(poses.get(grasp_ref), Pose):
+        return Pose()
+    return poses[anchor].inverse() * poses[grasp_ref]
+
+
+def _initial(compiled) -> Keyframe:
+    model, scene = compiled.model, compiled.scene
+    bases, hands, objects = {}, {}, {}
+    refs = []
+    for r, rs in scene.robots.items():
+        bases[r] = model.constants[rs.pose_ref]
+        refs.append(rs.pose_ref)
+        for hand in model.robots[r].hands:
+            hands[(r, hand)] = TUCK
+    for o in scene.objects:
+        objects[o] = model.constants[scene.object_pose_ref(o)]
+    return Keyframe(refs, None, "initial state", bases, hands, objects, [], "")
+
+
+def _step_text(compiled, spec) -> str:
+    return f"step {spec.step + 1} {compiled.model.steps[spec.step]}"
+
+
+def keyframes(compiled, poses: dict) -> list[Keyframe]:
+    """The key moments of the skeleton under ``poses`` (reference -> Pose), in order:
+    the start, then the end of every motion (path constraint) with the world it declares;
+    a variable no motion reaches gets a moment at its first constraint."""
+    model = compiled.model
+    preds = compiled.domain.catalogue.predicates
+    frames = [_initial(compiled)]
+    covered: set[str] = set()
+    for spec in model.constraints:
+        if spec.kind == "path":
+            covered.update(ref for kind, ref in spec.args.values() if kind == "ref")
+            covered.update(ref for _, ref in spec.world.objects)
+    shown: set[str] = set(frames[0].refs)
+    for spec in model.constraints:
+        types = _arg_types(compiled, spec)
+        task = {types[k]: v for k, (kind, v) in spec.args.items() if kind == "task"}
+        refs = [(k, v) for k, (kind, v) in spec.args.items() if kind == "ref"]
+        prev = frames[-1]
+        robot = task.get("robot") or (_owner(compiled, task["hand"]) if "hand" in task else None)
+        if spec.kind == "path":
+            if not refs or robot is None:
+                continue
+            goal_arg, goal = refs[-1]
+            frame = _carry(prev, spec, preds, compiled, poses)
+            if types[goal_arg] == "base_pose":
+                frame.bases[robot] = poses[goal]
+                for (r, h) in list(frame.hands):
+                    if r == robot:
+                        frame.hands[(r, h)] = TUCK
+                frame.motion = "base"
+            elif types[goal_arg] == "hand_pose" and "hand" in task:
+                base = next((v for k, v in refs if types[k] == "base_pose"), None)
+                if base is not None:
+                    frame.bases[robot] = poses[base]
+                frame.hands[(robot, task["hand"])] = poses[goal]
+                frame.motion = "hand"
+            else:
+                continue
+            new = [goal] + [ref for _, ref in spec.world.objects if ref in model.variables and ref not in shown]
+            frame.refs = list(dict.fromkeys(new))
+            frame.step = spec.step
+            frame.text = f"{_step_text(compiled, spec)}: {', '.join(frame.refs)}"
+            shown.update(frame.refs)
+            frames.append(frame)
+            continue
+        # A pose constraint: moments only for variables no motion reaches.
+        for arg, ref in refs:
+            if ref not in model.variables or ref in covered or ref in shown:
+                continue
+            kind = types[arg]
+            frame = _carry(prev, spec, preds, compiled, poses)
+            if kind == "base_pose" and robot is not None:
+                frame.bases[robot] = poses[ref]
+            elif kind == "hand_pose" and robot is not None and "hand" in task:
+                base = next((v for k, v in refs if types[k] == "base_pose"), None)
+                if base is None:
+                    continue
+                frame.bases[robot] = poses[base]
+                frame.hands[(robot, task["hand"])] = poses[ref]
+            elif kind == "object_pose" and "object" in task:
+                frame.objects[task["object"]] = poses[ref]
+                frame.held = [h for h in frame.held if h[2] != task["object"]]
+            else:
+                continue
+            frame.refs, frame.step = [ref], spec.step
+            frame.text = f"{_step_text(compiled, spec)}: {ref}"
+            shown.add(ref)
+            frames.append(frame)
+            prev = frame
+    return frames
+
+
+def _carry(prev: Keyframe, spec, preds, compiled, poses) -> Keyframe:
+    """The previous moment with the world the constraint declares (what it reads)."""
+    reads = preds[spec.predicate].world
+    objects = dict(prev.objects)
+    held = list(prev.held)
+    if "objects" in reads:
+        objects = {obj: poses[ref] for obj, ref in spec.world.objects}
+    if "held" in reads:
+        held = []
+        for hand, obj, g in spec.world.held:
+            robot = _owner(compiled, hand)
+            if robot is not None:
+                held.append((robot, hand, obj, _grasp(compiled, poses, g)))
+    held = [h for h in held if h[2] not in objects]
+    return Keyframe([], prev.step, prev.text, dict(prev.bases), dict(prev.hands), objects, held, "")
+
+
+def _contacts(frames: list[Keyframe]) -> list[int]:
+    """Indices of hand moments where what is held changes right after: grasps, releases."""
+    out = []
+    for i, f in enumerate(frames[:-1]):
+        if f.motion != "hand":
+            continue
+        nxt = frames[i + 1]
+        if {h[2] for h in f.held} != {h[2] for h in nxt.held}:
+            out.append(i)
+    return out
+
+
+# -- drawing helpers -------------------------------------------------------------------------
+def _studio(compiled_or_scene, seed: int):
+    from skelcsp.backends.pybullet._render import Studio
+
+    if hasattr(compiled_or_scene, "model"):
+        return Studio(compiled_or_scene.scene, compiled_or_scene.model.robots, seed=seed)
+    from skelcsp.compiler import load_robots
+
+    return Studio(compiled_or_scene, load_robots(compiled_or_scene), seed=seed)
+
+
+def _state(studio, frame: Keyframe, notes: list[str]):
+    """The drawable state of a moment: arms by the checks' IK (tucked when none)."""
+    from skelcsp.backends.pybullet._render import State
+
+    st = State(bases=dict(frame.bases), objects=dict(frame.objects), held=list(frame.held))
+    for (r, hand), target in frame.hands.items():
+        q = studio.ik(r, hand, frame.bases[r], target)
+        if q is None:
+            notes.append(f"{frame.text}: no IK solution for robot {r}'s {hand} at this base; arm drawn tucked")
+            q = studio.tuck(r, hand)
+        st.arms[(r, hand)] = q
+    return st
+
+
+def _camera_args(camera, default_elevation: float = 45.0):
+    az, el = camera if camera is not None else (-70.0, default_elevation)
+    return {"azimuth": float(az), "elevation": float(el)}
+
+
+def _scale(size) -> int:
+    return 2 if min(size) >= 900 else 1
+
+
+def _legend(studio, canvas, scene) -> None:
+    """Name tags on every body (at its top) and on each robot."""
+    from skelcsp.backends.pybullet._render import PALETTE
+
+    for name in list(scene.planes) + list(scene.obstacles) + list(scene.objects):
+        uid = studio.uids[name]
+        lo, hi = studio.pb.getAABB(uid, -1, physicsClientId=studio.cid)
+        if hi[2] < -10:  # parked: not in the picture
+            continue
+        px = studio.pixel(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2]))
+        if px is not None:
+            colour = tuple(int(c * 255 * 0.7) for c in studio.colour_of(name)[:3])
+            canvas.label(px, name, colour)
+    for r in scene.robots:
+        base = studio.sim._robots[r]
+        uid = base.box_uid if base.box_uid is not None else base.arm_uid
+        lo, hi = studio.pb.getAABB(uid, -1, physicsClientId=studio.cid)
+        px = studio.pixel(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2]))
+        if px is not None:
+            canvas.label(px, r, PALETTE["initial"])
+
+
+def _finish(canvas, path, info: RenderInfo, t0: float) -> RenderInfo:
+    info.paths.append(write(canvas, path))
+    info.seconds = round(time.perf_counter() - t0, 3)
+    return info
+
+
+def _check_size(size) -> tuple[int, int]:
+    w, h = (int(v) for v in size)
+    if not (16 <= w <= 4096 and 16 <= h <= 4096):
+        raise SkelcspError(f"picture size {w}x{h} is out of range (16 to 4096 pixels a side)")
+    return w, h
+
+
+# -- public functions ------------------------------------------------------------------------
+def render_scene(scene, path, *, size=DEFAULT_SIZE, legend: bool = False, camera=None,
+                 title: str | None = None) -> RenderInfo:
+    """Write a PNG of ``scene`` (a Scene, or a path to a scene file; None: the built-in
+    example): planes, objects, obstacles, robots at their initial poses, tucked.
+
+    ``camera`` is ``(azimuth, elevation)`` in degrees (default ``(-70, 45)``); the camera
+    is framed on everything drawn. ``legend`` names every body. Returns a RenderInfo.
+    """
+    from skelcsp.backends.pybullet._render import Canvas
+    from skelcsp.schemas.load import load_scene
+    from skelcsp.schemas.scene import Scene
+
+    t0 = time.perf_counter()
+    size = _check_size(size)
+    scene = scene if isinstance(scene, Scene) else load_scene(scene)
+    with _studio(scene, 0) as studio:
+        studio.frame(*size, **_camera_args(camera))
+        canvas = Canvas(studio.snap().rgb, _scale(size))
+        if title:
+            canvas.caption(title)
+        if legend:
+            _legend(studio, canvas, scene)
+        return _finish(canvas, path, RenderInfo(size=size), t0)
+
+
+def render_result(compiled, result, path, *, size=DEFAULT_SIZE, legend: bool = False,
+                  seed: int = 0, camera=None) -> RenderInfo:
+    """Write a PNG of a check result on its compiled skeleton.
+
+    Feasible: the scene at its start, the robot ghosted (tinted, see-through) at each
+    bound base pose with its arm at the grasp or place pose it reaches there (the arm
+    configuration is the checks' IK for ``seed``: pass the seed the check ran with),
+    gripper markers at the other hand poses, objects at their placements, every pose
+    labelled with its reference name. Infeasible or timed out: the scene with the verdict
+    as caption and, when the result carries domains, the failing variable's candidates as
+    in :func:`render_domain`.
+
+    ``result`` is a :class:`~skelcsp.compiler.Result` or its ``to_dict()`` (a saved
+    ``skelcsp check --json``). ``camera`` is ``(azimuth, elevation)`` in degrees.
+    """
+    import numpy as np
+
+    from skelcsp.backends.pybullet._render import PALETTE, Canvas, State
+
+    t0 = time.perf_counter()
+    size = _check_size(size)
+    data = _as_dict(result)
+    if data["status"] != "feasible":
+        return _render_failure(compiled, data, path, size=size, legend=legend, seed=seed, camera=camera, t0=t0)
+    poses = _poses(compiled, data)
+    frames = keyframes(compiled, poses)
+    info = RenderInfo(size=size)
+    model = compiled.model
+    colours = PALETTE["ghosts"]
+    with _studio(compiled, seed) as studio:
+        # One ghost per bound base pose: at the moment the robot grasps or releases
+        # there if it does, else when it arrives.
+        contacts = _contacts(frames)
+        ghosts = []            # (base ref, frame, colour)
+        base_colour = {}
+        base_vars = [v for v in model.variables if model.variables[v].type == "base_pose"]
+        for i, b in enumerate(base_vars):
+            colour = colours[i % len(colours)]
+            base_colour[b] = colour
+            pose = poses[b]
+            at = [frames[k] for k in contacts if pose in frames[k].bases.values()]
+            arrive = [f for f in frames if b in f.refs]
+            if at or arrive:
+                ghosts.append((b, (at or arrive)[0], colour))
+        shown_hands = set()
+        states = []
+        for b, frame, colour in ghosts:
+            st = _state(studio, frame, info.notes)
+            states.append((b, frame, st, colour))
+            for (r, h), target in frame.hands.items():
+                if target != TUCK:
+                    shown_hands.add(next((ref for ref in frame.refs if poses.get(ref) == target), None))
+        # Which base each hand pose is reached from: the base of the moment that shows it.
+        hand_base = {}
+        for f in frames:
+            for ref in f.refs:
+                if model.variables.get(ref) is not None and model.variables[ref].type == "hand_pose":
+                    hand_base[ref] = next((b for b in base_vars if poses[b] in f.bases.values()), None)
+        # Markers first (they are part of the base picture and of the camera bounds).
+        for v, var in model.variables.items():
+            if var.type == "hand_pose" and v not in shown_hands:
+                studio.hand_marker(poses[v], base_colour.get(hand_base.get(v), PALETTE["initial"]))
+        # Camera: everything at the start, and every ghost state.
+        pts = [studio.bounds()]
+        held_poses = []
+        for b, frame, st, colour in states:
+            studio.show(st)
+            pts.append(studio.bounds())
+            held_poses += [(h[2], studio.object_pose(h[2])) for h in st.held]
+        # Placements no ghost already carries to their place get a ghost of their own.
+        placements = []
+        for v, var in model.variables.items():
+            if var.type != "object_pose":
+                continue
+            obj = _object_of(compiled, v)
+            if obj is None:
+                continue
+            if any(o == obj and p.distance(poses[v])[0] < 0.01 for o, p in held_poses):
+                continue
+            placements.append((v, obj))
+        start = _state(studio, frames[0], info.notes)
+        if placements:
+            studio.show(State(objects={o: poses[v] for v, o in placements}))
+            pts.append(studio.bounds())
+        studio.show(start)
+        studio.frame(*size, points=np.concatenate(pts), **_camera_args(camera))
+        base = studio.snap()
+        for b, frame, st, colour in sorted(states, key=lambda s: -_distance(studio, s[2].bases)):
+            studio.show(st)
+            layer = studio.snap()
+            robots = [r for r in frame.bases if st.bases[r] != start.bases.get(r)] or list(frame.bases)
+            mask = np.zeros(layer.seg.shape, bool)
+            for r in robots:
+                mask |= studio.robot_mask(layer.seg, r, [h[2] for h in st.held if h[0] == r])
+            studio.ghost(base, layer, mask, colour)
+        if placements:
+            moved = State(objects={**start.objects, **{o: poses[v] for v, o in placements}})
+            studio.show(moved)
+            layer = studio.snap()
+            studio.ghost(base, layer, studio.object_mask(layer.seg, [o for _, o in placements]),
+                         PALETTE["ghosts"][len(base_vars) % len(colours)], alpha=0.7, tint=0.35)
+        studio.show(start)
+        studio.xray(base)
+        canvas = Canvas(base.rgb, _scale(size))
+        canvas.caption(f"feasible: {len(model.variables)} pose references bound"
+                       f" ({' '.join(data.get('order') or model.variables)})")
+        _label_solution(studio, canvas, compiled, poses, base_colour, hand_base, frames)
+        if legend:
+            _legend(studio, canvas, compiled.scene)
+        # The colour key is always drawn: without it a ghost's colour says nothing.
+        entries = [(f"robot at {b}" + (f" reaching {_reached(frame)}" if _reached(frame) else ""), colour)
+                   for b, frame, colour in ghosts]
+        entries.append(("start (solid)", PALETTE["initial"]))
+        canvas.key(entries)
+        return _finish(canvas, path, info, t0)
+
+
+def _reached(frame: Keyframe) -> str:
+    """The hand pose a moment ends a hand motion at ("" for base moves)."""
+    return frame.refs[0] if frame.motion == "hand" and frame.refs else ""
+
+
+def _distance(studio, bases: dict) -> float:
+    """How far a state's robots are from the camera (ghosts are blended far to near)."""
+    import numpy as np
+
+    if not bases:
+        return 0.0
+    return float(np.mean([np.linalg.norm(np.asarray(p.xyz) - studio.camera.eye) for p in bases.values()]))
+
+
+def _task_of(compiled, ref: str, task: str) -> str | None:
+    """The scene name of type ``task`` (robot, object, ...) that a constraint taking the
+    pose reference ``ref`` names: whose base a base pose is, which object a placement
+    places."""
+    for spec in compiled.model.constraints:
+        types = _arg_types(compiled, spec)
+        if any(kind == "ref" and v == ref for kind, v in spec.args.values()):
+            name = next((v for k, (kind, v) in spec.args.items() if kind == "task" and types[k] == task), None)
+            if name is not None:
+                return name
+    return None
+
+
+def _object_of(compiled, ref: str) -> str | None:
+    """The object an object-pose reference places."""
+    return _task_of(compiled, ref, "object")
+
+
+def _base_height(compiled, ref: str) -> float:
+    """Height of the top of the base box of the robot a base pose belongs to (labels sit there)."""
+    robots = compiled.model.robots
+    robot = _task_of(compiled, ref, "robot") or next(iter(robots))
+    return robots[robot].base.size[2]
+
+
+def _label_solution(studio, canvas, compiled, poses, base_colour, hand_base, frames) -> None:
+    from skelcsp.backends.pybullet._render import PALETTE
+    from skelcsp.geometry import Pose
+
+    model, scene = compiled.model, compiled.scene
+    order = []
+    for f in frames:
+        order += [r for r in f.refs if r not in order]
+    order += [v for v in model.variables if v not in order]
+    # Initial poses that some variable moves away from.
+    moved_objects = {_object_of(compiled, v) for v, var in model.variables.items() if var.type == "object_pose"}
+    for r, rs in scene.robots.items():
+        desc = model.robots[r]
+        p = model.constants[rs.pose_ref]
+        px = studio.pixel((p.xyz[0], p.xyz[1], desc.base.size[2]))
+        if px is not None:
+            canvas.label(px, rs.pose_ref, PALETTE["initial"])
+    for o in scene.objects:
+        if o in moved_objects:
+            ref = scene.object_pose_ref(o)
+            px = studio.pixel(model.constants[ref].xyz)
+            if px is not None:
+                canvas.label(px, ref, PALETTE["initial"])
+    for v in order:
+        var = model.variables.get(v)
+        pose = poses.get(v)
+        if var is None or not isinstance(pose, Pose):
+            continue
+        if var.type == "base_pose":
+            px = studio.pixel((pose.xyz[0], pose.xyz[1], _base_height(compiled, v)))
+            colour = base_colour.get(v, PALETTE["initial"])
+        elif var.type == "hand_pose":
+            px = studio.pixel(pose.xyz)
+            colour = base_colour.get(hand_base.get(v), PALETTE["initial"])
+        else:
+            px = studio.pixel(pose.xyz)
+            colour = PALETTE["ghosts"][len(base_colour) % len(PALETTE["ghosts"])]
+        if px is not None:
+            canvas.label(px, v, _darker(colour))
+
+
+def _darker(colour):
+    return tuple(int(c * 0.8) for c in colour)
+
+
+def _render_failure(compiled, data, path, *, size, legend, seed, camera, t0) -> RenderInfo:
+    failure = data.get("failure") or {}
+    var = failure.get("variable")
+    caption = f"{data['status']}: {data.get('reason') or 'no solution'}"
+    if var and data.get("domains", {}).get(var):
+        return render_domain(compiled, data, var, path, size=size, legend=legend, seed=seed,
+                             camera=camera, title=caption, _t0=t0)
+    info = render_scene(compiled.scene, path, size=size, legend=legend, camera=camera, title=caption)
+    info.seconds = round(time.perf_counter() - t0, 3)
+    return info
+
+
+def render_domain(compiled, result, variable: str, path, *, size=DEFAULT_SIZE, legend: bool = False,
+                  seed: int = 0, camera=None, title: str | None = None, _t0: float | None = None) -> RenderInfo:
+    """Write a PNG of one variable's candidates (the paper's Figure 7) and return them
+    numbered as in the picture (``info.rows``: number, status, candidate, reason).
+
+    Base poses are drawn as floor discs with a heading arrow, hand poses as small open
+    grippers, object poses as footprints; kept candidates green, removed red, the chosen
+    one blue. ``result`` must carry domains (a Result, or ``to_dict(domains=True)``).
+    A candidate anchored on a variable the result left unbound has no pose: it is listed,
+    not drawn.
+    """
+    from skelcsp.backends.pybullet._render import PALETTE, Canvas
+    from skelcsp.geometry import Pose
+
+    t0 = _t0 if _t0 is not None else time.perf_counter()
+    size = _check_size(size)
+    data = _as_dict(result)
+    model = compiled.model
+    var = _variable(compiled, variable)
+    rows = (data.get("domains") or {}).get(var)
+    if rows is None:
+        rows = next((v for k, v in (data.get("domains") or {}).items() if k.lower() == var.lower()), None)
+    if rows is None:
+        raise SkelcspError(f"the result carries no domain for {var}: save it with its domains "
+                           "(Result.to_dict(domains=True)) or let `skelcsp render` solve afresh")
+    vtype = model.variables[var].type
+    obj = _object_of(compiled, var) if vtype == "object_pose" else None
+    info = RenderInfo(size=size)
+    with _studio(compiled, seed) as studio:
+        numbered = []
+        for i, row in enumerate(rows, 1):
+            status = row.get("status", "kept")
+            out = {"number": i, "status": status, "candidate": row.get("candidate", ""),
+                   "reason": row.get("reason", ""), "drawn": False}
+            if row.get("xyz") is not None and row.get("quat") is not None:
+                pose = Pose(tuple(row["xyz"]), tuple(row["quat"]))
+                colour = PALETTE.get(status, PALETTE["kept"])
+                if vtype == "base_pose":
+                    studio.base_marker(pose, colour)
+                    anchor = (pose.xyz[0], pose.xyz[1], 0.012)
+                elif vtype == "hand_pose":
+                    studio.hand_marker(pose, colour)
+                    anchor = pose.xyz
+                elif obj is not None:
+                    studio.footprint_marker(obj, pose, colour)
+                    body = compiled.scene.objects[obj]
+                    anchor = (pose * Pose((0.0, 0.0, -body.height / 2 + 0.006))).xyz
+                else:
+                    anchor = None
+                if anchor is not None:
+                    out["drawn"] = True
+                    numbered.append((i, anchor, colour))
+            elif row.get("anchor"):
+                out["reason"] = out["reason"] or f"no pose: anchored on {row['anchor']}, which is unbound"
+            info.rows.append(out)
+        # Frame on the candidates and the bodies the variable's constraints name.
+        import numpy as np
+
+        # A placement is framed on its plane, a base or hand pose on its object.
+        named = {"object": set(), "plane": set()}
+        for spec in model.constraints:
+            if var in spec.own:
+                types = _arg_types(compiled, spec)
+                for k, (kind, v) in spec.args.items():
+                    if kind == "task" and types[k] in named:
+                        named[types[k]].add(v)
+        named = named["plane"] if vtype == "object_pose" and named["plane"] else named["object"] | named["plane"]
+        pts = np.concatenate([studio.body_bounds(n for n in named if n in studio.uids), studio.marker_bounds()])
+        if not len(pts):
+            pts = studio.bounds()
+        elevation = 65.0 if vtype == "base_pose" else 45.0
+        studio.frame(*size, points=pts, **_camera_args(camera, elevation))
+        shot = studio.snap()
+        studio.xray(shot)
+        canvas = Canvas(shot.rgb, _scale(size))
+        counts = {s: sum(r["status"] == s for r in info.rows) for s in ("kept", "removed", "chosen")}
+        canvas.caption(title or f"domain of {var} ({vtype}): {len(rows)} candidates, "
+                       f"{counts['kept'] + counts['chosen']} kept, {counts['removed']} removed")
+        for i, anchor, colour in numbered:
+            px = studio.pixel(anchor)
+            if px is not None:
+                canvas.label(px, str(i), _darker(colour))
+        if legend:
+            _legend(studio, canvas, compiled.scene)
+        canvas.key([(f"{s} ({counts[s]})", PALETTE[s]) for s in ("kept", "removed", "chosen") if counts[s]])
+        return _finish(canvas, path, info, t0)
+
+
+def _variable(compiled, name: str) -> str:
+    model = compiled.model
+    by_lower = {v.lower(): v for v in model.variables}
+    var = by_lower.get(name.lower())
+    if var is None:
+        const = " (an initial pose, not a variable)" if name in model.constants or \
+            name.lower() in {c.lower() for c in model.constants} else ""
+        raise SkelcspError(f"{name!r} is not a variable of the skeleton{const}: "
+                           f"{did_you_mean(name, model.variables)}")
+    return var
+
+
+def render_frames(compiled, result, folder, *, size=DEFAULT_SIZE, legend: bool = False, seed: int = 0,
+                  camera=None) -> RenderInfo:
+    """Write one PNG per key moment of a feasible result into ``folder`` (created):
+    ``000-initial.png``, then ``NNN-<ref>.png`` for the end of every motion in skeleton
+    order, the robot solid, the pose reached labelled, the step as caption. Every frame
+    has the same camera. Key poses only: planned paths are not drawn.
+    """
+    from skelcsp.backends.pybullet._render import PALETTE, Canvas
+    from skelcsp.geometry import Pose
+
+    t0 = time.perf_counter()
+    size = _check_size(size)
+    data = _as_dict(result)
+    if data["status"] != "feasible":
+        raise SkelcspError(f"the result is {data['status']}: there are no bound poses to show "
+                           "(use --domain-view to see why)")
+    poses = _poses(compiled, data)
+    frames = keyframes(compiled, poses)
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SkelcspError(f"cannot create the frames folder {folder}: {exc.strerror}") from None
+    info = RenderInfo(size=size)
+    import numpy as np
+
+    with _studio(compiled, seed) as studio:
+        states = [_state(studio, f, info.notes) for f in frames]
+        pts = []
+        for st in states:
+            studio.show(st)
+            pts.append(studio.bounds())
+        studio.frame(*size, points=np.concatenate(pts), **_camera_args(camera))
+        width = len(str(len(frames) - 1))
+        for k, (frame, st) in enumerate(zip(frames, states)):
+            studio.show(st)
+            canvas = Canvas(studio.snap().rgb, _scale(size))
+            # The pose first: a narrow picture cuts the caption's end, not its point.
+            where = frame.text.rsplit(": ", 1)[0]
+            canvas.caption(f"{k}/{len(frames) - 1}  " + (f"{', '.join(frame.refs)}  {where}" if k else frame.text))
+            colour = PALETTE["ghosts"][0]
+            for ref in frame.refs:
+                pose = poses.get(ref)
+                if not isinstance(pose, Pose):
+                    continue
+                z = pose.xyz[2]
+                if compiled.model.constant_types.get(ref, getattr(compiled.model.variables.get(ref), "type", "")) == "base_pose":
+                    z = _base_height(compiled, ref)
+                px = studio.pixel((pose.xyz[0], pose.xyz[1], z))
+                if px is not None:
+                    canvas.label(px, ref, colour)
+            if legend:
+                _legend(studio, canvas, compiled.scene)
+            name = "initial" if k == 0 else _safe(frame.refs[0] if frame.refs else f"frame{k}")
+            info.paths.append(write(canvas, folder / f"{k:0{max(3, width)}d}-{name}.png"))
+            info.frames.append(frame.text)
+    info.seconds = round(time.perf_counter() - t0, 3)
+    return info
+
+
+def write(canvas, path) -> Path:
+    """Write a canvas as a PNG (atomically); SkelcspError when the file cannot be made."""
+    from skelcsp.backends.pybullet._render import write_png
+
+    try:
+        return write_png(path, canvas.rgb)
+    except OSError as exc:
+        raise SkelcspError(f"cannot write {path}: {exc.strerror or exc}") from None
+
+
+def _safe(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name)
+
+
+# -- the command -----------------------------------------------------------------------------
+def register(subparsers) -> None:
+    """Add the ``render`` command to the CLI's subparsers."""
+    from skelcsp.cli import _add_inputs
+
+    p = subparsers.add_parser(
+        "render", help="draw a scene, a solution, a domain (Figure 7) or key frames as PNG",
+        description="Draw a PNG with PyBullet's TinyRenderer (headless). Without a skeleton "
+        "or --result: the scene. With a SKELETON or --result: its solution. --domain-view "
+        "VAR: the candidates of one variable. --frames DIR: one picture per key pose.")
+    _add_inputs(p)
+    p.add_argument("--out", help="PNG to write (default: scene.png, result.png or domain-VAR.png)")
+    p.add_argument("--size", default="640x480", help="picture size WIDTHxHEIGHT (default: 640x480)")
+    p.add_argument("--legend", action="store_true", help="name every body in the picture")
+    p.add_argument("--result", help="a saved `skelcsp check --json` result to draw (not solved again)")
+    p.add_argument("--domain-view", metavar="VAR", help="draw the candidates of variable VAR, kept and "
+                   "removed, and list them numbered with the removal reasons")
+    p.add_argument("--frames", metavar="DIR", help="write one PNG per key pose, in skeleton order, to DIR")
+    p.add_argument("--camera", metavar="AZ,EL", help="view direction: azimuth and elevation in degrees "
+                   "(default: -70,45; 65 elevation for base-pose domains)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the check and of the IK the arms are "
+                   "drawn with: the one the result was checked with (default: 0)")
+    p.add_argument("--timeout", type=float, default=None, help="search time limit when solving, seconds")
+    p.set_defaults(run=_run)
+
+
+def _parse_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = text.lower().split("x")
+        return _check_size((int(w), int(h)))
+    except ValueError:
+        raise SkelcspError(f"--size {text!r}: expected WIDTHxHEIGHT, e.g. 640x480") from None
+
+
+def _parse_camera(text: str | None):
+    if text is None:
+        return None
+    try:
+        az, el = (float(v) for v in text.split(","))
+    except ValueError:
+        raise SkelcspError(f"--camera {text!r}: expected AZIMUTH,ELEVATION in degrees, e.g. -70,45") from None
+    if not (-89.0 <= el <= 89.0) or not (math.isfinite(az)):
+        raise SkelcspError(f"--camera {text!r}: elevation must lie within -89..89 degrees")
+    return (az, el)
+
+
+def _solve(compiled, args) -> dict:
+    from skelcsp.compiler import check, options_from
+    from skelcsp.plugins import load_backend
+
+    backend = load_backend("pybullet")(compiled.scene, compiled.model.robots, seed=args.seed)
+    try:
+        result = check(compiled, backend, options_from("paper", seed=args.seed, timeout=args.timeout))
+    finally:
+        backend.close()
+    return result.to_dict(domains=True)
+
+
+def _run(args) -> int:
+    from skelcsp.compiler import compile_skeleton
+
+    size = _parse_size(args.size)
+    camera = _parse_camera(args.camera)
+    common = {"size": size, "legend": args.legend, "camera": camera}
+    wants_solution = args.result or args.domain_view or args.frames or args.skeleton
+    if not wants_solution:
+        out = args.out or "scene.png"
+        from skelcsp.schemas.load import load_scene
+
+        info = render_scene(load_scene(args.scene), out, **common)
+        _report(info)
+        return 0
+    compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
+    if args.result:
+        data = load_result(args.result)
+        try:
+            _poses(compiled, data)
+        except InputError as exc:
+            raise InputError([Problem(args.result, p.line, p.column, p.field, p.message, p.hint)
+                              for p in exc.problems]) from None
+    else:
+        data = None
+    if args.domain_view:
+        var = _variable(compiled, args.domain_view)
+        if data is None or not data.get("domains"):
+            if data is not None:
+                print(f"skelcsp: {args.result} holds no domains; solving afresh to get them", file=sys.stderr)
+            data = _solve(compiled, args)
+        info = render_domain(compiled, data, var, args.out or f"domain-{_safe(var)}.png", seed=args.seed, **common)
+        vtype = compiled.model.variables[var].type
+        print(f"domain of {var} ({vtype}), {len(info.rows)} candidates:")
+        for row in info.rows:
+            reason = f"  {row['reason']}" if row["reason"] else ""
+            drawn = "" if row["drawn"] else "  (not drawn)"
+            print(f"  {row['number']:>3}  {row['status']:<8} {row['candidate']}{reason}{drawn}")
+        _report(info)
+        return 0
+    if data is None:
+        data = _solve(compiled, args)
+    if args.frames:
+        info = render_frames(compiled, data, args.frames, seed=args.seed, **common)
+        for path, text in zip(info.paths, info.frames):
+            print(f"{path}  {text}")
+        _report(info, list_paths=False)
+        if args.out:
+            _report(render_result(compiled, data, args.out, seed=args.seed, **common))
+        return 0
+    info = render_result(compiled, data, args.out or "result.png", seed=args.seed, **common)
+    if data["status"] != "feasible":
+        print(f"verdict: {data['status'].upper()}: {data.get('reason') or ''}".rstrip())
+    _report(info)
+    return 0
+
+
+def _report(info: RenderInfo, list_paths: bool = True) -> None:
+    for note in info.notes:
+        print(f"skelcsp: note: {note}", file=sys.stderr)
+    if list_paths:
+        for path in info.paths:
+            print(f"wrote {path} ({info.size[0]}x{info.size[1]}, {info.seconds:.2f} s)")
+    else:
+        print(f"wrote {len(info.paths)} frames ({info.size[0]}x{info.size[1]}, {info.seconds:.2f} s)")
