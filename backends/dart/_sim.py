@@ -67,6 +67,17 @@ _ROT_TOL = 0.01
 # 1 mrad per axis stay well inside the 1 mm / 0.01 rad acceptance and halve the time.
 _IK_LINEAR_BOUND = 1e-4
 _IK_ANGULAR_BOUND = 1e-3
+# DART's defaults weight the angular error 0.4 (against 1.0 for the linear one), clamp
+# the task-space error to length 1 and each joint step to 0.2 rad. On 1280 grasp-like
+# targets (16 back-offs along 80 approach lines, one descent from the description's IK
+# seed, as GeometricBackend asks) they solved 513 and jumped to another IK branch
+# between neighbouring back-offs 15 times; with equal weights, an error clamp of 0.5 and
+# 0.4 rad steps: 657 solved, 1 jump, in 0.9 ms median (PyBullet's DLS: 678, 2, 2.5 ms).
+# Branch consistency matters: a pre-grasp and its grasp on different branches have no
+# straight joint-space motion between them, and their path check then plans (or times out).
+_IK_ANGULAR_WEIGHT = 1.0
+_IK_ERROR_CLAMP = 0.5
+_IK_STEP_CLAMP = 0.4
 # Enough contact slots for every colliding pair of a cluttered scene (one per pair).
 _MAX_CONTACTS = 4096
 # Distinct margins whose proxies are kept (a planner uses one or two).
@@ -523,6 +534,9 @@ class DartSimulator:
         error = ik.getErrorMethod()
         error.setLinearBounds(np.full(3, -_IK_LINEAR_BOUND), np.full(3, _IK_LINEAR_BOUND))
         error.setAngularBounds(np.full(3, -_IK_ANGULAR_BOUND), np.full(3, _IK_ANGULAR_BOUND))
+        error.setAngularErrorWeights(np.full(3, _IK_ANGULAR_WEIGHT))
+        error.setErrorLengthClamp(_IK_ERROR_CLAMP)
+        ik.getGradientMethod().setComponentWiseClamp(_IK_STEP_CLAMP)
         solver = ik.getSolver()
         # One attempt per solve: DART's own restarts draw from its process-global random
         # generator, which would make answers depend on what was asked before. Restarts

@@ -136,11 +136,12 @@ def test_mount_and_end_effector_frame(sim, desc):
     sim.set_base(ROBOT, Pose.from_xy_yaw(0.0, 0.0, 0.0))
     link0 = sim._robots[ROBOT].links["panda_link0"].getWorldTransform().matrix()
     assert link0[:3, 3] == pytest.approx(desc.base.mount)
-    # All joints at zero: the Panda's grasp target is 0.088 m forward and 1.033 m above
-    # link0 (0.333 + 0.316 + 0.384 - 0.107 - 0.105 + link heights), pointing down.
+    # All joints at zero: the Panda's grasp target is 0.088 m forward of link0 and
+    # 0.333 + 0.316 + 0.384 - 0.107 - 0.105 = 0.821 m above it, pointing down.
     sim.set_arm(ROBOT, HAND, [0.0] * 7)
     fk = _fk_matrix(sim)
-    assert fk[:3, 3] == pytest.approx([0.088, 0.0, 0.3 + 0.333 + 0.316 + 0.384 - 0.107 - 0.105], abs=1e-6)
+    mx, my, mz = desc.base.mount
+    assert fk[:3, 3] == pytest.approx([mx + 0.088, my, mz + 0.821], abs=1e-6)
     assert fk[:3, 2] == pytest.approx([0.0, 0.0, -1.0], abs=1e-9)
 
 
@@ -171,7 +172,8 @@ def test_fk_ik_round_trip(sim):
 
 def test_ik_is_deterministic_and_moves_only_the_arm(sim, desc):
     sim.set_base(ROBOT, Pose.from_xy_yaw(0.2, 0.0, 0.0))
-    target = Pose.from_matrix(np.array([[0, 0, 1, 0.75], [0, 1, 0, 0.05], [-1, 0, 0, 0.75], [0, 0, 0, 1.0]]))
+    sim.set_arm(ROBOT, HAND, [0.3, -0.2, 0.1, -2.0, 0.2, 1.9, 0.5])
+    target = sim.end_effector(ROBOT, HAND)
     skel = sim._robots[ROBOT].skeleton
     fingers = [skel.getJoint(j).getPosition(0) for j in desc.hands[HAND].finger_joints]
     base_before = sim._robots[ROBOT].links["base"].getWorldTransform().matrix()
@@ -279,9 +281,10 @@ def test_meshes_are_hollow(desc):
            {ROBOT: desc})
     try:
         s.set_base(ROBOT, Pose.from_xy_yaw(0.0, 0.0, 0.0))
-        s.set_object_pose("cube", Pose((0.0, 0.0, 0.3 + 0.06)))
+        mx, my, mz = desc.base.mount
+        s.set_object_pose("cube", Pose((mx, my, mz + 0.06)))
         assert s.collisions(["cube"]) == []
-        s.set_object_pose("cube", Pose((0.0, 0.08, 0.3 + 0.06)))  # straddling link0's shell
+        s.set_object_pose("cube", Pose((mx, my + 0.08, mz + 0.06)))  # straddling link0's shell
         assert s.collisions(["cube"]) == [("cube", f"{ROBOT}/panda_link0")]
     finally:
         s.close()
