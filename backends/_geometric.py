@@ -78,15 +78,22 @@ class Options:
     path_timeout: float = 1.0        # seconds per path query
     path_attempts: int = 3           # plans per query when the dense re-check fails
     path_margin: float = 0.01        # clearance kept while planning, m
-    base_step: float = 0.02          # planning resolution of base paths, m
+    base_step: float = 0.04          # planning resolution of base paths, m
     base_dense_step: float = 0.01    # re-check resolution of base paths, m
     joint_step: float = 0.05         # planning resolution of arm paths, rad (L2)
-    joint_dense_step: float = 0.01   # re-check resolution of arm paths, rad (max joint)
+    joint_dense_step: float = 0.02   # re-check resolution of arm paths, rad (max joint)
     relation_tolerance: float = 1e-4  # pose relations (backed off, lifted, consistent), m and rad
     rest_tolerance: float = 0.005    # how far above a plane a resting object may float, m
 
 
 _MISSING = object()
+
+
+def _accepts(fn, name: str) -> bool:
+    try:
+        return name in inspect.signature(fn).parameters
+    except (TypeError, ValueError):  # a builtin without a signature
+        return False
 
 
 class GeometricBackend:
@@ -123,10 +130,12 @@ class GeometricBackend:
         self._arms: dict[tuple[str, str], tuple] = {}
         self._initial = {r: Pose.from_xy_yaw(*rs.base) for r, rs in scene.robots.items()}
         self._robot_prefixes = tuple(f"{r}/" for r in scene.robots)
-        try:
-            self._ik_takes_restarts = "restarts" in inspect.signature(self.sim.solve_ik).parameters
-        except (TypeError, ValueError):  # a builtin without a signature
-            self._ik_takes_restarts = False
+        # Optional simulator extensions, used when offered: IK without restarts (the
+        # restarts are run here), collision queries without a robot's own pairs, and a
+        # held object placed relative to the end effector.
+        self._ik_takes_restarts = _accepts(self.sim.solve_ik, "restarts")
+        self._skip_self = _accepts(self.sim.collisions, "self_collisions")
+        self._fast_carry = callable(getattr(self.sim, "set_object_relative", None))
         planning.seed_process(self.seed)
         # The tucked end effector relative to the base, per hand: where a held object
         # rides during base moves.
@@ -252,9 +261,9 @@ class GeometricBackend:
         return frozenset(pairs)
 
     # -- collision verdicts ---------------------------------------------------------------
-    def _collisions(self, robot: str, attached, margin: float = 0.0) -> list[tuple[str, str]]:
+    def _collisions(self, robot: str, attached, margin: float = 0.0, **extra) -> list[tuple[str, str]]:
         bodies = [robot] + [h.obj for h, _ in attached]
-        return self.sim.collisions(bodies, margin=margin, ignore=self._carry_ignore(attached))
+        return self.sim.collisions(bodies, margin=margin, ignore=self._carry_ignore(attached), **extra)
 
     def _describe(self, pairs, robot: str | None, held: Iterable[str] = ()) -> str:
         held = set(held)
@@ -642,31 +651,44 @@ class GeometricBackend:
             ys.append(pose.xyz[1])
         return (min(xs), max(xs), min(ys), max(ys))
 
-    def _path_validity(self, robot: str, place, attached_fn, ends_ok: list[list]):
+    def _path_validity(self, robot: str, place, attached, ends_ok: list[list], moving_self: bool = True):
         """Planning and dense validity functions for states that ``place(state)`` puts
-        in the simulator; ``attached_fn()`` re-attaches held objects and returns them.
+        in the simulator, with the ``attached`` held objects riding along.
 
         Pairs within the margin at an end of the motion (``ends_ok``) are tolerated down
         to contact while planning: the motion has to start and end there anyway.
+        ``moving_self=False`` says the robot's own pairs cannot change (a base move with
+        tucked arms), which a simulator may use to skip them.
         """
         margin = self.options.path_margin
         tolerated = {p for pairs in ends_ok for p in pairs}
+        extra = {} if moving_self or not self._skip_self else {"self_collisions": False}
 
         def dense(state) -> bool:
             place(state)
-            return not self._collisions(robot, attached_fn())
+            return not self._collisions(robot, attached, **extra)
 
         def plan(state) -> bool:
             place(state)
-            attached = attached_fn()
-            near = self._collisions(robot, attached, margin)
+            near = self._collisions(robot, attached, margin, **extra)
             if not near:
                 return True
             if any(p not in tolerated for p in near):
                 return False
-            return not self._collisions(robot, attached)
+            return not self._collisions(robot, attached, **extra)
 
         return plan, dense
+
+    def _rider(self, robot: str, hand: str, rel: Pose):
+        """A function moving a held object to where ``rel`` (object in the end-effector
+        frame) puts it at the current arm configuration."""
+        if self._fast_carry:
+            sim = self.sim
+            return lambda obj: sim.set_object_relative(obj, robot, hand, rel)
+
+        def ride(obj):
+            self.sim.set_object_pose(obj, self.sim.end_effector(robot, hand) * rel)
+        return ride
 
     def valid_base_path(self, world: World, *, robot: str, start: Pose, goal: Pose) -> Verdict:
         """A collision-free SE(2) path of the base from ``start`` to ``goal``, arms
@@ -680,19 +702,22 @@ class GeometricBackend:
             if not v:
                 return v
             ends.append(self._collisions(robot, attached, opt.path_margin))
-        held = [h for h, o in attached if o == robot]
-        rels = [(h, self._tuck_rel[(robot, h.hand)] * h.grasp.inverse()) for h in held]
+        mine = [(h, o) for h, o in attached if o == robot]
+        # The tucked hand is fixed in the base frame: a held object's pose in the base
+        # frame is computed once.
+        rels = [(h.obj, (self._tuck_rel[(robot, h.hand)] * h.grasp.inverse()).matrix()) for h, _ in mine]
+        self._objects.update({h.obj: _MISSING for h, _ in mine})   # moved below without the cache
 
         def place(state):
-            pose = Pose.from_xy_yaw(state[0], state[1], state[2])
+            c, s = math.cos(state[2]), math.sin(state[2])
+            pose = Pose((state[0], state[1], 0.0), (0.0, 0.0, math.sin(state[2] / 2), math.cos(state[2] / 2)))
             self._set_base(robot, pose)
-            for h, rel in rels:
-                self._set_object(h.obj, pose * rel)
+            if rels:
+                m = np.array([[c, -s, 0, state[0]], [s, c, 0, state[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+                for obj, rel in rels:
+                    self.sim.set_object_pose(obj, Pose.from_matrix(m @ rel))
 
-        def attached_fn():
-            return [(h, robot) for h in held]
-
-        plan_valid, dense_valid = self._path_validity(robot, place, attached_fn, ends)
+        plan_valid, dense_valid = self._path_validity(robot, place, mine, ends, moving_self=False)
         s = (start.xyz[0], start.xyz[1], start.yaw)
         g = (goal.xyz[0], goal.xyz[1], goal.yaw)
         x0, x1, y0, y1 = self._bounds
@@ -701,7 +726,7 @@ class GeometricBackend:
                   min(y0, s[1], g[1]) - pad, max(y1, s[1], g[1]) + pad)
         desc = self.robots[robot]
         radius = math.hypot(desc.base.size[0], desc.base.size[1]) / 2
-        for h in held:
+        for h, _ in mine:
             t = self._tuck_rel[(robot, h.hand)].xyz
             radius = max(radius, math.hypot(t[0], t[1]) + 0.1)
         result = planning.plan_se2(plan_valid, s, g, bounds, timeout=opt.path_timeout,
@@ -739,21 +764,72 @@ class GeometricBackend:
         if configs[0] == configs[1]:
             return Verdict.ok()
         # Only what this hand holds moves with the arm; other held objects stay put.
-        grasp_inv = [(h, h.grasp.inverse()) for h, o in attached if h.hand == hand and o == robot]
+        riders = [(h.obj, self._rider(robot, hand, h.grasp.inverse()))
+                  for h, o in attached if h.hand == hand and o == robot]
+        for obj, _ in riders:
+            self._objects[obj] = _MISSING    # moved below without the cache
 
         def place(q):
             self._set_arm(robot, hand, tuple(q))
-            if grasp_inv:
-                ee = self.sim.end_effector(robot, hand)
-                for h, inv in grasp_inv:
-                    self._set_object(h.obj, ee * inv)
+            for obj, ride in riders:
+                ride(obj)
 
-        def attached_fn():
-            return attached
-
-        plan_valid, dense_valid = self._path_validity(robot, place, attached_fn, ends)
+        plan_valid, dense_valid = self._path_validity(robot, place, attached, ends)
+        shortcuts = [[seed] for seed in self._seeds(robot, hand) if seed not in configs]
+        if not isinstance(start, str) and not isinstance(goal, str):
+            shortcuts.insert(0, lambda: self._cartesian(robot, hand, base, start, goal, configs))
         result = planning.plan_joints(plan_valid, configs[0], configs[1],
                                       self.sim.arm_limits(robot, hand), timeout=opt.path_timeout,
                                       dense_valid=dense_valid, step=opt.joint_step,
-                                      dense_step=opt.joint_dense_step, attempts=opt.path_attempts)
+                                      dense_step=opt.joint_dense_step, attempts=opt.path_attempts,
+                                      shortcuts=shortcuts)
+        self._arms.pop((robot, hand), None)
         return Verdict.ok() if result.found else Verdict.fail(result.reason)
+
+    def _cartesian(self, robot: str, hand: str, base: Pose, start: Pose, goal: Pose, configs):
+        """Waypoints moving the hand along the straight line (and shortest rotation) from
+        ``start`` to ``goal``, each solved by IK from the previous one; None when the
+        line is long, leaves the IK branch or does not end at the goal's configuration.
+
+        Pre-grasp, lift, lower and retract motions are such lines; the straight joint
+        motion between their end configurations can sweep a finger into the object
+        where the hand's straight line does not.
+        """
+        if not self._ik_takes_restarts:
+            return None
+        dist = float(np.linalg.norm(np.subtract(goal.xyz, start.xyz)))
+        ang = self._angle(start, goal)
+        if dist > 0.3 or ang > 0.5:
+            return None
+        n = max(2, math.ceil(max(dist / 0.01, ang / 0.05)))
+        self._set_base(robot, base)
+        self.sim.set_arm(robot, hand, configs[0])
+        self._arms.pop((robot, hand), None)
+        rng = random.Random(0)   # unused with restarts=0: each step is one descent
+        qa = np.asarray(start.quat)
+        qb = np.asarray(goal.quat)
+        if float(np.dot(qa, qb)) < 0:
+            qb = -qb
+        waypoints = []
+        previous = np.asarray(configs[0])
+        for i in range(1, n):
+            t = i / n
+            xyz = tuple(np.asarray(start.xyz) * (1 - t) + np.asarray(goal.xyz) * t)
+            target = Pose(xyz, tuple(_slerp(qa, qb, t)))
+            q = self.sim.solve_ik(robot, hand, target, rng, restarts=0)
+            if q is None or float(np.max(np.abs(np.asarray(q) - previous))) > 0.3:
+                return None
+            previous = np.asarray(q)
+            waypoints.append(tuple(float(v) for v in q))
+        if float(np.max(np.abs(previous - np.asarray(configs[1])))) > 0.3:
+            return None
+        return waypoints
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    dot = min(1.0, float(np.dot(a, b)))
+    if dot > 0.9995:
+        q = a + t * (b - a)
+        return q / np.linalg.norm(q)
+    theta = math.acos(dot)
+    return (math.sin((1 - t) * theta) * a + math.sin(t * theta) * b) / math.sin(theta)

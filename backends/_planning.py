@@ -2,8 +2,9 @@
 
 Both planners follow the same recipe:
 
-1. The straight motion from start to goal is checked densely first. It needs no random
-   numbers at all, and most short motions (pre-grasp to grasp, a lift) pass it.
+1. The straight motion from start to goal is checked densely first, then any waypoint
+   shortcuts the caller offers (through a natural arm pose, along a straight line of the
+   hand). They need no random numbers at all, and most motions pass one of them.
 2. Otherwise OMPL's RRT-Connect plans with the *planning* validity function (the backend
    gives it a clearance margin) at a coarse resolution, without simplification: only
    feasibility is asked, and the simplifier costs more than planning (NOTES).
@@ -160,11 +161,28 @@ def _plan(space, to_state, from_state, valid: Validity, start: State, goal: Stat
     return [from_state(path.getState(i)) for i in range(path.getStateCount())]
 
 
+def _chain(states: Sequence[State], densify) -> list[State]:
+    dense = [states[0]]
+    for a, b in zip(states, states[1:]):
+        dense.extend(densify(a, b)[1:])
+    return dense
+
+
 def _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
-         resolution, timeout, attempts) -> PlanResult:
+         resolution, timeout, attempts, shortcuts=()) -> PlanResult:
     t0 = time.perf_counter()
     if _all_valid(densify(start, goal), dense_valid):
         return PlanResult((start, goal), direct=True, seconds=time.perf_counter() - t0)
+    # Candidate paths through given waypoints, also deterministic; a callable is asked
+    # for its waypoints only now (it may cost IK), and None means it has none.
+    for via in shortcuts:
+        if callable(via):
+            via = via()
+            if via is None:
+                continue
+        states = [start, *via, goal]
+        if _all_valid(_chain(states, densify), dense_valid):
+            return PlanResult(tuple(states), direct=True, seconds=time.perf_counter() - t0)
     grazes = 0
     tries = 0
     while tries < attempts:
@@ -175,10 +193,7 @@ def _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
         raw = _plan(space, to_state, from_state, valid, start, goal, resolution, left)
         if raw is None:
             break
-        dense = [raw[0]]
-        for a, b in zip(raw, raw[1:]):
-            dense.extend(densify(a, b)[1:])
-        if _all_valid(dense, dense_valid):
+        if _all_valid(_chain(raw, densify), dense_valid):
             return PlanResult(tuple(raw), attempts=tries, seconds=time.perf_counter() - t0)
         grazes += 1
     spent = time.perf_counter() - t0
@@ -192,13 +207,15 @@ def _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
 def plan_se2(valid: Validity, start: State, goal: State,
              bounds: tuple[float, float, float, float], *, timeout: float = 1.0,
              dense_valid: Validity | None = None, step: float = 0.02, dense_step: float = 0.01,
-             radius: float = 0.5, attempts: int = 3) -> PlanResult:
+             radius: float = 0.5, attempts: int = 3, shortcuts=()) -> PlanResult:
     """A path of (x, y, yaw) states from ``start`` to ``goal`` inside ``bounds``
     (xmin, xmax, ymin, ymax).
 
     ``valid`` decides states while planning (checked every ``step`` metres of motion,
     a yaw change counting ``radius`` metres per radian); ``dense_valid`` (default
-    ``valid``) re-checks the result every ``dense_step``.
+    ``valid``) re-checks the result every ``dense_step``. ``shortcuts`` are waypoint
+    lists (or callables returning one, or None) tried, densely checked, after the
+    straight motion and before OMPL.
     """
     import ompl.base as ob
 
@@ -226,17 +243,18 @@ def plan_se2(valid: Validity, start: State, goal: State,
         return interpolate_se2(a, b, dense_step, radius)
 
     return _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
-                resolution, timeout, attempts)
+                resolution, timeout, attempts, shortcuts)
 
 
 def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tuple[float, float]],
                 *, timeout: float = 1.0, dense_valid: Validity | None = None, step: float = 0.05,
-                dense_step: float = 0.01, attempts: int = 3) -> PlanResult:
+                dense_step: float = 0.01, attempts: int = 3, shortcuts=()) -> PlanResult:
     """A path of joint configurations from ``start`` to ``goal`` inside ``limits``.
 
     ``valid`` decides states while planning (checked every ``step`` radians of joint-space
     distance); ``dense_valid`` (default ``valid``) re-checks the result with no joint
-    moving more than ``dense_step`` between checks.
+    moving more than ``dense_step`` between checks. ``shortcuts`` as for
+    :func:`plan_se2`.
     """
     import ompl.base as ob
 
@@ -261,4 +279,4 @@ def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tup
         return interpolate_joints(a, b, dense_step)
 
     return _run(space, to_state, from_state, valid, dense_valid, tuple(start), tuple(goal), densify,
-                resolution, timeout, attempts)
+                resolution, timeout, attempts, shortcuts)

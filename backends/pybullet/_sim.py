@@ -450,8 +450,17 @@ class PyBulletSimulator:
             xyz, quat = pose.xyz, pose.quat
         self._pb.resetBasePositionAndOrientation(self._uids[name], xyz, quat, physicsClientId=self._client)
 
+    def set_object_relative(self, name: str, robot: str, hand: str, rel: Pose) -> None:
+        """Move ``name`` to the end effector's pose times ``rel`` (an extension of the
+        simulator protocol: a held object riding with the hand, without building Poses
+        in a planner's inner loop)."""
+        p, q = self._ee(robot, hand)
+        xyz, quat = self._pb.multiplyTransforms(p, q, rel.xyz, rel.quat)
+        self._pb.resetBasePositionAndOrientation(self._uids[name], xyz, quat, physicsClientId=self._client)
+
     def collisions(self, bodies: Sequence[str] | None = None, margin: float = 0.0,
-                   ignore: frozenset[frozenset[str]] = frozenset()) -> list[tuple[str, str]]:
+                   ignore: frozenset[frozenset[str]] = frozenset(),
+                   self_collisions: bool = True) -> list[tuple[str, str]]:
         """Named pairs closer than ``margin`` (touching or penetrating when 0), among pairs
         that involve at least one of ``bodies`` (robot names count for all their links;
         None: every pair). Self-collisions of a robot count, except the pairs its
@@ -461,20 +470,26 @@ class PyBulletSimulator:
         distance <= 0 only). With ``margin > 0`` the pairs of the given bodies with every
         other body are also asked ``getClosestPoints(distance=margin)``; self pairs keep
         the contact test, because links of one arm sit millimetres apart by design.
+
+        ``self_collisions=False`` (an extension of the simulator protocol) leaves out the
+        pairs within one robot, for motions that cannot change them (a base move with
+        the arm tucked): every pair is then a distance query and the whole-world
+        ``performCollisionDetection`` (most of a check's cost) is skipped.
         """
         pb, cid = self._pb, self._client
         names = self._names
         sel = None if bodies is None else self._select(bodies)
         found: set[tuple[str, str]] = set()
-        pb.performCollisionDetection(physicsClientId=cid)
-        for cp in pb.getContactPoints(physicsClientId=cid):
-            if cp[8] > 0.0:
-                continue
-            a, b = (cp[1], cp[3]), (cp[2], cp[4])
-            if sel is not None and not (self._in(a, sel) or self._in(b, sel)):
-                continue
-            self._keep(names[a], names[b], ignore, found)
-        if margin > 0.0:
+        if self_collisions:
+            pb.performCollisionDetection(physicsClientId=cid)
+            for cp in pb.getContactPoints(physicsClientId=cid):
+                if cp[8] > 0.0:
+                    continue
+                a, b = (cp[1], cp[3]), (cp[2], cp[4])
+                if sel is not None and not (self._in(a, sel) or self._in(b, sel)):
+                    continue
+                self._keep(names[a], names[b], ignore, found)
+        if margin > 0.0 or not self_collisions:
             uids = self._env_uids if sel is None else sorted({u for u, _ in sel[1]} | set(sel[0]))
             done: set[tuple[int, int]] = set()
             for ua in uids:
@@ -491,7 +506,7 @@ class PyBulletSimulator:
                         continue
                     done.add((ua, ub))
                     for pt in pb.getClosestPoints(ua, ub, margin, physicsClientId=cid):
-                        if pt[8] >= margin:
+                        if pt[8] > 0.0 if margin == 0.0 else pt[8] >= margin:
                             continue
                         a, b = (pt[1], pt[3]), (pt[2], pt[4])
                         if sel is not None and not (self._in(a, sel) or self._in(b, sel)):

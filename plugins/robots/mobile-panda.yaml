@@ -5,8 +5,8 @@ urdf:
   path: franka_panda/panda.urdf
 base:
   type: holonomic
-  size: [0.5, 0.5, 0.45]
-  mount: [0.1, 0.0, 0.45]
+  size: [0.5, 0.5, 0.25]
+  mount: [0.1, 0.0, 0.25]
 hands:
   gripper:
     arm_joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7]
