@@ -115,7 +115,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-_COMMAND_MODULES: list[str] = ["skelcsp._render"]
+_COMMAND_MODULES: list[str] = ["skelcsp._render", "skelcsp._plan"]
 
 
 def main(argv: list[str] | None = None) -> int:
