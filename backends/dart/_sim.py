@@ -348,7 +348,8 @@ class DartSimulator:
         for i, unit in enumerate(self._units):
             self._owner_units.setdefault(unit.owner, []).append(i)
         # Margin proxies of one robot never pair up: the margin is a clearance between
-        # bodies, and links of one arm sit millimetres apart by design.
+        # bodies, and links of one arm sit millimetres apart by design. The same filter
+        # serves contact queries without self-collisions.
         self._proxy_filter = dart.collision.BodyNodeCollisionFilter()
         for robot in self._robots.values():
             links = list(robot.links.values())
@@ -649,6 +650,15 @@ class DartSimulator:
         matrix = self._parking[name] if pose is None else _pose_matrix(pose)
         self._objects[name].setTransformFromParentBodyNode(_iso(matrix))
 
+    def set_object_relative(self, name: str, robot: str, hand: str, rel: Pose) -> None:
+        """Move a movable object to the end effector's pose times ``rel`` (an extension
+        of the simulator protocol: a held object riding with the hand, without building
+        Poses in a planner's inner loop)."""
+        if name not in self._objects:
+            raise KeyError(f"unknown movable object {name!r}: {did_you_mean(name, self._objects)}")
+        ee = self._hand(robot, hand)[1].end_effector.getWorldTransform().matrix()
+        self._objects[name].setTransformFromParentBodyNode(_iso(ee @ _pose_matrix(rel)))
+
     def object_pose(self, name: str) -> Pose:
         """Where a movable object's centre is now."""
         if name not in self._objects:
@@ -721,7 +731,8 @@ class DartSimulator:
         return group.distance(dart.collision.DistanceOption(False, 0.0), None)
 
     def collisions(self, bodies: Sequence[str] | None = None, margin: float = 0.0,
-                   ignore: frozenset[frozenset[str]] = frozenset()) -> list[tuple[str, str]]:
+                   ignore: frozenset[frozenset[str]] = frozenset(),
+                   self_collisions: bool = True) -> list[tuple[str, str]]:
         """Named pairs closer than ``margin`` (touching or penetrating when 0), among
         pairs that involve at least one of ``bodies`` (robot names count for all their
         links; None: every pair). Self-collisions of a robot count, except the pairs its
@@ -736,6 +747,10 @@ class DartSimulator:
         clearance against the world, and FCL's mesh-mesh distance costs 0.1-0.9 ms a
         pair (Panda links), which would make one margin check cost ~2.5 ms instead of
         ~0.15 ms. Each pair is listed once as ``(a, b)`` with ``a < b``, in sorted order.
+
+        ``self_collisions=False`` (an extension of the simulator protocol) leaves out the
+        pairs within one robot, for motions that cannot change them (a base move with the
+        arm tucked); FCL then skips their narrow phase altogether.
         """
         if margin < 0:
             raise ValueError("margin must not be negative")
@@ -743,7 +758,7 @@ class DartSimulator:
             raise RuntimeError("load() a scene first")
         members = None if bodies is None else self._selection(bodies)
         result = dart.collision.CollisionResult()
-        self._everything.collide(self._option, result)
+        self._everything.collide(self._option if self_collisions else self._proxy_option, result)
         found: set[frozenset[str]] = set()
         units = self._unit_of_frame
         for contact in result.getContacts():

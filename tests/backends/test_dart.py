@@ -17,6 +17,14 @@ from skelcsp.backends.dart._sim import DartSimulator, resolve_urdf  # noqa: E402
 from skelcsp.geometry import Pose  # noqa: E402
 from skelcsp.plugins.robots import mobile_panda  # noqa: E402
 from skelcsp.schemas.scene import Scene  # noqa: E402
+from tests.backends.contract import BackendContract  # noqa: E402
+
+
+class TestDartContract(BackendContract):
+    """The shared contract, unchanged."""
+
+    backend_name = "dart"
+
 
 ROBOT = "r1"
 HAND = "gripper"
@@ -288,3 +296,31 @@ def test_meshes_are_hollow(desc):
         assert s.collisions(["cube"]) == [("cube", f"{ROBOT}/panda_link0")]
     finally:
         s.close()
+
+
+def test_self_collisions_can_be_left_out(sim):
+    # A configuration folding the hand into link5, with the arm also in the post.
+    sim.set_base(ROBOT, Pose.from_xy_yaw(-1.0, 0.8, 0.0))
+    rng = random.Random(5)
+    limits = sim.arm_limits(ROBOT, HAND)
+    for _ in range(300):
+        sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
+        pairs = sim.collisions([ROBOT])
+        mine = [p for p in pairs if p[0].startswith(f"{ROBOT}/") and p[1].startswith(f"{ROBOT}/")]
+        if mine and len(mine) < len(pairs):
+            break
+    else:
+        pytest.fail("no configuration with both self and world collisions")
+    world = [p for p in pairs if p not in mine]
+    assert sim.collisions([ROBOT], self_collisions=False) == world
+    near = sim.collisions([ROBOT], margin=0.01, self_collisions=False)
+    assert set(world) <= set(near) and not set(mine) & set(near)
+
+
+def test_object_rides_with_the_hand(sim):
+    rel = Pose.from_axis_angle((0, 1, 0), 0.5, (0.01, 0.0, 0.02))
+    sim.set_arm(ROBOT, HAND, [0.3, -0.2, 0.1, -2.0, 0.2, 1.9, 0.5])
+    sim.set_object_relative("object01", ROBOT, HAND, rel)
+    want = sim.end_effector(ROBOT, HAND) * rel
+    got = sim.object_pose("object01")
+    assert got.distance(want)[0] < 1e-5 and got.distance(want)[1] < 1e-4
