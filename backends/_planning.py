@@ -198,7 +198,7 @@ def _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
         grazes += 1
     spent = time.perf_counter() - t0
     if grazes:
-        reason = f"every path found grazed an obstacle on dense re-check ({grazes} tries, {spent:.1f} s)"
+        reason = f"every path found grazed an obstacle on dense re-check ({grazes} tries)"
     else:
         reason = f"no path found in {timeout:.1f} s"
     return PlanResult(None, reason, attempts=tries, seconds=spent)

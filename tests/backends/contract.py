@@ -1,0 +1,374 @@
+"""The backend contract: tests every geometry backend must pass unchanged.
+
+A backend's test module subclasses :class:`BackendContract` and names the backend::
+
+    class TestPyBullet(BackendContract):
+        backend_name = "pybullet"
+
+Everything is built through the plugin registry and asked through the hooks of
+:class:`skelcsp.backends.Backend`, on small scenes written here as :class:`Scene`
+models: a mobile Panda ``r1`` before ``table1`` with the box ``box1`` on it, and a few
+stations away from the table (a pen of walls, a ledge, a wall) for the cases a table
+cannot show. Hand poses follow the samplers' convention (z approach, horizontal; y
+closing, horizontal; x up), so the poses asked are the ones the compiler asks.
+
+The optional helpers ``arm_ik`` and ``hand_pose_at`` (offered by every
+:class:`~skelcsp.backends._geometric.GeometricBackend`) are used where a test needs the
+configuration behind a verdict; a backend without them skips those checks only.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from skelcsp.backends import TUCK, Backend, Held, Verdict, World
+from skelcsp.geometry import Pose
+from skelcsp.plugins import load_backend, load_robot
+from skelcsp.schemas.scene import Scene
+
+ROBOT = "r1"
+HAND = "gripper"
+OBJ = "box1"
+
+# The pen (a goal no base path reaches): four 0.5 m walls around (-1.5, 1.5).
+PEN_CENTER = (-1.5, 1.5)
+# Station 2 (y = -2): a thin ledge just under a hand pose in the air.
+LEDGE_HAND = (0.8, -2.0, 0.761)
+# Station 3 (y = +2.5): a wall between the robot and a hand pose.
+WALL_HAND = (0.8, 2.5, 0.661)
+
+
+def side_grasp(theta: float = math.pi, d: float = 0.0, z: float = 0.0) -> Pose:
+    """The hand in an object's frame, as the grasp sampler builds it (equation 3): at
+    angle ``theta`` around the object's axis, approaching it horizontally, x up."""
+    c, s = math.cos(theta), math.sin(theta)
+    return Pose.from_matrix([[0.0, -s, -c, d * c],
+                             [0.0, c, -s, d * s],
+                             [1.0, 0.0, 0.0, z],
+                             [0.0, 0.0, 0.0, 1.0]])
+
+
+def facing(target_xy, distance: float, theta: float) -> Pose:
+    """A base pose on a ring around ``target_xy``, facing it (equation 1)."""
+    x = target_xy[0] + distance * math.cos(theta)
+    y = target_xy[1] + distance * math.sin(theta)
+    yaw = (theta + 2 * math.pi) % (2 * math.pi) - math.pi   # theta + pi in [-pi, pi)
+    return Pose.from_xy_yaw(x, y, yaw)
+
+
+def contract_scene() -> Scene:
+    cx, cy = PEN_CENTER
+    half, t, h = 0.7, 0.1, 0.5
+    obstacles = {
+        "post": {"shape": "box", "size": [0.06, 0.06, 0.2], "on": "table1", "xy": [0.95, 0.25]},
+        "pen_n": {"shape": "box", "size": [2 * half + 2 * t, t, h], "xyz": [cx, cy + half + t / 2, h / 2]},
+        "pen_s": {"shape": "box", "size": [2 * half + 2 * t, t, h], "xyz": [cx, cy - half - t / 2, h / 2]},
+        "pen_e": {"shape": "box", "size": [t, 2 * half, h], "xyz": [cx + half + t / 2, cy, h / 2]},
+        "pen_w": {"shape": "box", "size": [t, 2 * half, h], "xyz": [cx - half - t / 2, cy, h / 2]},
+        # Top 4.5 cm under the hand: clear of the empty hand, inside a held box1 (6 cm
+        # below its centre).
+        "ledge": {"shape": "box", "size": [0.06, 0.12, 0.02],
+                  "xyz": [LEDGE_HAND[0], LEDGE_HAND[1], LEDGE_HAND[2] - 0.045 - 0.01]},
+        "wall": {"shape": "box", "size": [0.02, 1.0, 1.5], "xyz": [0.65, WALL_HAND[1], 0.75]},
+    }
+    return Scene.model_validate({
+        "robots": {ROBOT: {"plugin": "mobile-panda", "base": [0.0, 0.0, 0.0]}},
+        "planes": {"table1": {"center": [1.0, 0.0], "size": [0.6, 0.8], "height": 0.6}},
+        "objects": {OBJ: {"shape": "box", "size": [0.05, 0.05, 0.12], "on": "table1", "xy": [0.8, 0.0]},
+                    "wide": {"shape": "box", "size": [0.1, 0.1, 0.1], "on": "table1", "xy": [1.15, -0.25]}},
+        "obstacles": obstacles,
+    })
+
+
+def make_backend(name: str, seed: int = 0, scene: Scene | None = None):
+    scene = scene or contract_scene()
+    cls = load_backend(name)
+    return cls(scene, {r: load_robot(s.plugin) for r, s in scene.robots.items()}, seed=seed)
+
+
+def short(verdict: Verdict) -> bool:
+    """A reason fit for one line of an explanation."""
+    return 0 < len(verdict.reason) <= 120 and "\n" not in verdict.reason
+
+
+class BackendContract:
+    """Subclass and set ``backend_name``; every test must pass unchanged."""
+
+    backend_name: str = ""
+
+    # -- fixtures ---------------------------------------------------------------------
+    @pytest.fixture(scope="class")
+    def backend(self):
+        b = make_backend(self.backend_name)
+        yield b
+        b.close()
+
+    @pytest.fixture(scope="class")
+    def scene(self):
+        return contract_scene()
+
+    @pytest.fixture(scope="class")
+    def world(self, scene):
+        """Every object where the scene puts it, nothing held."""
+        return World(tuple((n, Pose(scene.body_center(n))) for n in scene.objects))
+
+    @pytest.fixture(scope="class")
+    def obj_pose(self, scene):
+        return Pose(scene.body_center(OBJ))
+
+    @pytest.fixture(scope="class")
+    def front(self, obj_pose):
+        """The base on the 0.6 m ring in front of box1, facing it."""
+        return facing(obj_pose.xyz[:2], 0.6, math.pi)
+
+    @pytest.fixture(scope="class")
+    def grasp(self, obj_pose):
+        """The side grasp of box1 from the robot's side (theta = 180 deg)."""
+        return obj_pose * side_grasp(math.pi)
+
+    def holding(self, world: World, grasp_rel: Pose | None = None) -> World:
+        """``world`` with box1 held by the gripper with ``grasp_rel`` (hand in object)."""
+        rel = grasp_rel if grasp_rel is not None else side_grasp(math.pi)
+        return World(tuple((n, p) for n, p in world.objects if n != OBJ), (Held(HAND, OBJ, rel),))
+
+    # -- the backend itself -------------------------------------------------------------
+    def test_is_a_backend_with_a_name(self, backend):
+        assert isinstance(backend, Backend)
+        assert backend.name == self.backend_name
+
+    def test_close_is_idempotent(self):
+        b = make_backend(self.backend_name)
+        b.close()
+        b.close()
+
+    # -- base poses ---------------------------------------------------------------------
+    def test_base_inside_the_table_fails_naming_it(self, backend, world, obj_pose):
+        v = backend.reachable_base_pose(world, robot=ROBOT, obj=OBJ, obj_pose=obj_pose,
+                                        base=Pose.from_xy_yaw(1.0, 0.0, math.pi))
+        assert not v and short(v)
+        assert "table1" in v.reason
+
+    def test_base_in_free_space_near_the_object_holds(self, backend, world, obj_pose, front):
+        assert backend.reachable_base_pose(world, robot=ROBOT, obj=OBJ, obj_pose=obj_pose, base=front)
+        diagonal = facing(obj_pose.xyz[:2], 0.75, 0.75 * math.pi)
+        assert backend.reachable_base_pose(world, robot=ROBOT, obj=OBJ, obj_pose=obj_pose, base=diagonal)
+
+    def test_base_far_from_the_object_is_out_of_reach(self, backend, world, obj_pose):
+        v = backend.reachable_base_pose(world, robot=ROBOT, obj=OBJ, obj_pose=obj_pose,
+                                        base=Pose.from_xy_yaw(-0.8, 0.0, 0.0))
+        assert not v and short(v)
+        assert "reach" in v.reason
+
+    def test_placeable_base_pose_needs_the_plane_within_reach(self, backend, world):
+        held = self.holding(world)
+        near = facing((1.0, 0.0), 0.6, math.pi)
+        assert backend.placeable_base_pose(held, robot=ROBOT, obj=OBJ, plane="table1", base=near)
+        far = Pose.from_xy_yaw(-1.0, -1.0, 0.0)
+        v = backend.placeable_base_pose(held, robot=ROBOT, obj=OBJ, plane="table1", base=far)
+        assert not v and "reach" in v.reason and short(v)
+
+    # -- grasps -------------------------------------------------------------------------
+    def test_grasp_in_front_holds_and_its_ik_reaches_the_pose(self, backend, world, obj_pose, front, grasp):
+        v = backend.graspable_hand_pose(world, robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose,
+                                        base=front, hand_pose=grasp)
+        assert v, v.reason
+        if not hasattr(backend, "arm_ik"):
+            pytest.skip(f"{self.backend_name} offers no arm_ik helper")
+        q = backend.arm_ik(ROBOT, HAND, front, grasp)
+        assert q is not None and len(q) == 7
+        reached = backend.hand_pose_at(ROBOT, HAND, front, q)
+        dist, ang = reached.distance(grasp)
+        assert dist <= 1e-3 + 1e-6 and ang <= 0.01 + 1e-6
+
+    def test_unreachable_grasp_fails(self, backend, world, obj_pose, grasp):
+        far = Pose.from_xy_yaw(-0.6, 0.0, 0.0)
+        v = backend.graspable_hand_pose(world, robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose,
+                                        base=far, hand_pose=grasp)
+        assert not v and short(v)
+        assert "IK" in v.reason
+
+    def test_object_wider_than_the_opening_fails(self, backend, world, scene):
+        wide = Pose(scene.body_center("wide"))
+        base = facing(wide.xyz[:2], 0.75, -0.75 * math.pi)
+        v = backend.graspable_hand_pose(world, robot=ROBOT, hand=HAND, obj="wide", obj_pose=wide,
+                                        base=base, hand_pose=wide * side_grasp(-0.75 * math.pi))
+        assert not v and "wide" in v.reason and short(v)
+
+    def test_hand_beside_the_object_does_not_grasp_it(self, backend, world, obj_pose, front):
+        beside = obj_pose * Pose((0.0, 0.0, 0.1)) * side_grasp(math.pi)
+        v = backend.graspable_hand_pose(world, robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose,
+                                        base=front, hand_pose=beside)
+        assert not v and short(v)
+
+    def test_pregrasp_is_the_grasp_backed_off(self, backend, world, obj_pose, front, grasp):
+        args = dict(robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose, base=front, grasp=grasp)
+        assert backend.pregraspable_hand_pose(world, hand_pose=grasp * Pose((0.0, 0.0, -0.1)), **args)
+        for wrong in (grasp * Pose((0.0, 0.03, -0.1)),            # sideways
+                      grasp * Pose((0.0, 0.0, 0.05)),             # further in, not back
+                      Pose((0.0, 0.0, 0.1)) * grasp,              # lifted
+                      grasp * Pose.from_axis_angle((0, 0, 1), 0.3, (0.0, 0.0, -0.1))):  # turned
+            v = backend.pregraspable_hand_pose(world, hand_pose=wrong, **args)
+            assert not v and short(v)
+
+    def test_postgrasp_is_the_grasp_lifted_carrying_the_object(self, backend, world, obj_pose, front, grasp):
+        args = dict(robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose, base=front, grasp=grasp)
+        assert backend.postgraspable_hand_pose(world, hand_pose=Pose((0.0, 0.0, 0.1)) * grasp, **args)
+        v = backend.postgraspable_hand_pose(world, hand_pose=grasp * Pose((0.0, 0.0, -0.1)), **args)
+        assert not v and short(v)
+
+    # -- placements ---------------------------------------------------------------------
+    def test_placement_on_the_table_holds(self, backend, world, scene):
+        z = scene.body_center(OBJ)[2]
+        assert backend.placeable_object_pose(world, obj=OBJ, plane="table1",
+                                             obj_pose=Pose.from_xy_yaw(1.1, 0.1, 0.4, z=z))
+
+    def test_placement_off_the_table_or_floating_fails(self, backend, world, scene):
+        z = scene.body_center(OBJ)[2]
+        off = backend.placeable_object_pose(world, obj=OBJ, plane="table1", obj_pose=Pose((0.2, 0.0, z)))
+        assert not off and short(off)
+        edge = backend.placeable_object_pose(world, obj=OBJ, plane="table1", obj_pose=Pose((1.29, 0.0, z)))
+        assert not edge and short(edge)
+        floating = backend.placeable_object_pose(world, obj=OBJ, plane="table1", obj_pose=Pose((1.1, 0.1, z + 0.1)))
+        assert not floating and short(floating)
+
+    def test_placement_overlapping_an_obstacle_fails_naming_it(self, backend, world, scene):
+        z = scene.body_center(OBJ)[2]
+        v = backend.placeable_object_pose(world, obj=OBJ, plane="table1", obj_pose=Pose((0.95, 0.23, z)))
+        assert not v and "post" in v.reason and short(v)
+        w = backend.placeable_object_pose(world, obj=OBJ, plane="table1", obj_pose=Pose((1.15, -0.22, z)))
+        assert not w and "wide" in w.reason
+
+    def test_place_lower_retract_relations(self, backend, world, scene):
+        z = scene.body_center(OBJ)[2]
+        target = Pose((0.85, -0.1, z))
+        base = facing(target.xyz[:2], 0.6, math.pi)
+        held = self.holding(world)
+        place = target * side_grasp(math.pi)
+        args = dict(robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=target, base=base)
+        assert backend.placeable_hand_pose(held, hand_pose=place, **args)
+        # The held grasp would put the object 3 cm beside the placement.
+        v = backend.placeable_hand_pose(held, hand_pose=place * Pose((0.0, 0.03, 0.0)), **args)
+        assert not v and short(v)
+        assert backend.lowerable_hand_pose(held, place=place, hand_pose=Pose((0.0, 0.0, 0.1)) * place, **args)
+        v = backend.lowerable_hand_pose(held, place=place, hand_pose=place * Pose((0.0, 0.0, -0.1)), **args)
+        assert not v and short(v)
+        placed = World(held.objects + ((OBJ, target),))
+        assert backend.retractable_hand_pose(placed, place=place, hand_pose=place * Pose((0.0, 0.0, -0.1)), **args)
+        v = backend.retractable_hand_pose(placed, place=place, hand_pose=Pose((0.0, 0.0, 0.1)) * place, **args)
+        assert not v and short(v)
+
+    # -- paths --------------------------------------------------------------------------
+    def test_base_path_through_free_space_holds(self, backend, world, front):
+        assert backend.valid_base_path(world, robot=ROBOT, start=Pose(), goal=front)
+        # Around the table, to its far side.
+        assert backend.valid_base_path(world, robot=ROBOT, start=Pose(), goal=facing((1.0, 0.0), 0.8, 0.0))
+
+    def test_base_path_into_a_walled_pen_fails(self, backend, world):
+        inside = Pose.from_xy_yaw(*PEN_CENTER, 0.0)
+        v = backend.valid_base_path(world, robot=ROBOT, start=Pose(), goal=inside)
+        assert not v and short(v)
+        # The goal itself is free: the walls, not the pose, make it infeasible.
+        assert "goal" not in v.reason
+
+    def test_base_path_into_the_table_fails_naming_it(self, backend, world):
+        v = backend.valid_base_path(world, robot=ROBOT, start=Pose(), goal=Pose.from_xy_yaw(1.0, 0.0, 0.0))
+        assert not v and "table1" in v.reason and short(v)
+
+    def test_hand_paths_of_a_pick_up_hold(self, backend, world, front, grasp):
+        pre = grasp * Pose((0.0, 0.0, -0.1))
+        post = Pose((0.0, 0.0, 0.1)) * grasp
+        held = self.holding(world)
+        for w, start, goal in ((world, TUCK, pre), (world, pre, grasp), (held, grasp, post), (held, post, TUCK)):
+            v = backend.valid_hand_path(w, robot=ROBOT, hand=HAND, base=front, start=start, goal=goal)
+            assert v, (start, goal, v.reason)
+
+    def test_hand_path_through_a_wall_fails_naming_it(self, backend, world):
+        base = Pose.from_xy_yaw(0.2, WALL_HAND[1], 0.0)
+        goal = Pose(WALL_HAND) * side_grasp(math.pi)
+        v = backend.valid_hand_path(world, robot=ROBOT, hand=HAND, base=base, start=TUCK, goal=goal)
+        assert not v and "wall" in v.reason and short(v)
+
+    def test_held_object_collides_where_the_empty_hand_passes(self, backend, world):
+        base = Pose.from_xy_yaw(0.2, LEDGE_HAND[1], 0.0)
+        goal = Pose(LEDGE_HAND) * side_grasp(math.pi)
+        empty = backend.valid_hand_path(world, robot=ROBOT, hand=HAND, base=base, start=TUCK, goal=goal)
+        assert empty, empty.reason
+        carrying = backend.valid_hand_path(self.holding(world), robot=ROBOT, hand=HAND, base=base,
+                                           start=TUCK, goal=goal)
+        assert not carrying and short(carrying)
+        assert OBJ in carrying.reason and "ledge" in carrying.reason
+        # The tucked arm carries the object clear of its own body and base.
+        assert backend.placeable_base_pose(self.holding(world), robot=ROBOT, obj=OBJ, plane="table1",
+                                           base=facing((1.0, 0.0), 0.6, math.pi))
+
+    # -- determinism --------------------------------------------------------------------
+    def queries(self, scene):
+        """A fixed list of (hook, world, kwargs) covering every kind of check."""
+        world = World(tuple((n, Pose(scene.body_center(n))) for n in scene.objects))
+        obj_pose = Pose(scene.body_center(OBJ))
+        front = facing(obj_pose.xyz[:2], 0.6, math.pi)
+        diag = facing(obj_pose.xyz[:2], 0.6, 0.75 * math.pi)
+        g = obj_pose * side_grasp(0.75 * math.pi)
+        pre = g * Pose((0.0, 0.0, -0.05))
+        return [
+            ("reachable_base_pose", world, dict(robot=ROBOT, obj=OBJ, obj_pose=obj_pose, base=diag)),
+            ("graspable_hand_pose", world, dict(robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose,
+                                                base=diag, hand_pose=g)),
+            ("pregraspable_hand_pose", world, dict(robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose,
+                                                   base=diag, grasp=g, hand_pose=pre)),
+            ("valid_hand_path", world, dict(robot=ROBOT, hand=HAND, base=diag, start=TUCK, goal=pre)),
+            ("valid_base_path", world, dict(robot=ROBOT, start=Pose(), goal=front)),
+            ("graspable_hand_pose", world, dict(robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose,
+                                                base=front, hand_pose=obj_pose * side_grasp(0.0))),
+        ]
+
+    def test_same_query_same_verdict_whatever_came_before(self, backend, scene, world, obj_pose, front, grasp):
+        qs = self.queries(scene)
+        fresh = make_backend(self.backend_name)
+        try:
+            # The class backend has answered other tests' queries by now; the fresh one
+            # answers some unrelated ones first, and in reverse order.
+            fresh.graspable_hand_pose(world, robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose,
+                                      base=front, hand_pose=grasp)
+            fresh.valid_hand_path(world, robot=ROBOT, hand=HAND, base=front, start=TUCK,
+                                  goal=grasp * Pose((0.0, 0.0, -0.1)))
+            answers = {i: getattr(fresh, h)(w, **kw) for i, (h, w, kw) in reversed(list(enumerate(qs)))}
+            for i, (h, w, kw) in enumerate(qs):
+                assert getattr(backend, h)(w, **kw) == answers[i], h
+                assert getattr(backend, h)(w, **kw) == answers[i], h   # and asked again
+            if hasattr(backend, "arm_ik"):
+                g = qs[1][2]["hand_pose"]
+                assert backend.arm_ik(ROBOT, HAND, qs[1][2]["base"], g) == fresh.arm_ik(ROBOT, HAND, qs[1][2]["base"], g)
+        finally:
+            fresh.close()
+
+    def test_same_seed_same_answers_in_another_process(self, scene):
+        code = textwrap.dedent(f"""
+            import json, sys
+            sys.path.insert(0, {str(__import__('pathlib').Path(__file__).parent)!r})
+            from contract import BackendContract, make_backend, contract_scene
+            scene = contract_scene()
+            b = make_backend({self.backend_name!r}, seed=3)
+            out = []
+            for hook, world, kw in BackendContract().queries(scene):
+                v = getattr(b, hook)(world, **kw)
+                out.append([hook, v.holds, v.reason])
+            if hasattr(b, "arm_ik"):
+                q = b.arm_ik("r1", "gripper", BackendContract().queries(scene)[1][2]["base"],
+                             BackendContract().queries(scene)[1][2]["hand_pose"])
+                out.append(None if q is None else [round(x, 9) for x in q])
+            b.close()
+            print(json.dumps(out))
+        """)
+        runs = []
+        for _ in range(2):
+            done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+            assert done.returncode == 0, done.stderr
+            runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
+        assert runs[0] == runs[1]

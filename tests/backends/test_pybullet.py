@@ -1,0 +1,221 @@
+"""The PyBullet backend: the shared contract, the simulator's primitives, the OMPL helpers."""
+
+from __future__ import annotations
+
+import math
+import random
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from skelcsp.backends import _planning as planning
+from skelcsp.backends.pybullet import PyBulletBackend, PyBulletSimulator
+from skelcsp.geometry import Pose
+from skelcsp.plugins import load_robot
+from skelcsp.schemas.scene import Scene
+
+from .contract import BackendContract, contract_scene
+
+ROBOT, HAND = "r1", "gripper"
+
+
+class TestPyBulletContract(BackendContract):
+    backend_name = "pybullet"
+
+
+# -- the simulator ----------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def desc():
+    return load_robot("mobile-panda")
+
+
+@pytest.fixture()
+def sim(desc):
+    s = PyBulletSimulator()
+    s.load(contract_scene(), {ROBOT: desc})
+    yield s
+    s.close()
+
+
+def test_import_keeps_stdout_and_stderr_clean():
+    code = "import skelcsp.backends.pybullet as m; m.PyBulletSimulator()"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "" and done.stderr == ""
+
+
+def test_planning_leaves_no_nanobind_leak_and_no_ompl_chatter():
+    code = textwrap.dedent("""
+        from skelcsp.backends import _planning as p
+        r = p.plan_joints(lambda q: not (abs(q[0]) < 0.2 and q[1] < 0.5), (-1.0, 0.0), (1.0, 0.0),
+                          [(-2.0, 2.0), (-2.0, 2.0)], timeout=1.0)
+        print(r.found)
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "True"
+    assert "leak" not in done.stderr and done.stderr == ""
+
+
+def test_initial_state_is_tucked_and_collision_free(sim, desc):
+    assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
+    assert sim.collisions([ROBOT]) == []
+    assert sim.collisions([ROBOT], margin=0.01) == []
+
+
+def test_base_frame_and_mount(sim, desc):
+    # The URDF root (link0) sits at the mount; the COM offset of link0 (5 cm) is compensated.
+    pb, cid = sim._pb, sim._client
+    base = Pose.from_xy_yaw(0.3, -0.2, 0.7)
+    sim.set_base(ROBOT, base)
+    uid = sim._robots[ROBOT].arm_uid
+    state = pb.getLinkState(uid, 0, computeForwardKinematics=True, physicsClientId=cid)
+    root, _ = pb.getBasePositionAndOrientation(uid, physicsClientId=cid)
+    mount = base * Pose(desc.base.mount)
+    # getBasePositionAndOrientation reports the COM: 5 cm above link0's frame.
+    assert root[2] == pytest.approx(mount.xyz[2] + 0.05, abs=1e-6)
+    # Joint 1 (link1's frame) is 0.333 m above link0's frame.
+    assert state[4][2] == pytest.approx(mount.xyz[2] + 0.333, abs=1e-6)
+
+
+def test_ik_round_trip_respects_limits_and_moves_only_the_arm(sim):
+    sim.set_base(ROBOT, Pose.from_xy_yaw(0.3, -0.2, 0.4))
+    limits = sim.arm_limits(ROBOT, HAND)
+    pb, cid = sim._pb, sim._client
+    arm = sim._robots[ROBOT].arms[HAND]
+    fingers = [pb.getJointState(sim._robots[ROBOT].arm_uid, j, physicsClientId=cid)[0] for j in arm.fingers]
+    rng = random.Random(1)
+    solved = 0
+    for k in range(30):
+        q = [rng.uniform(lo, hi) for lo, hi in limits]
+        sim.set_arm(ROBOT, HAND, q)
+        target = sim.end_effector(ROBOT, HAND)
+        sim.set_arm(ROBOT, HAND, (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785))
+        found = sim.solve_ik(ROBOT, HAND, target, random.Random(k))
+        if found is None:
+            continue
+        solved += 1
+        assert all(lo <= v <= hi for v, (lo, hi) in zip(found, limits))
+        assert sim.arm_config(ROBOT, HAND) == pytest.approx(found)
+        dist, ang = sim.end_effector(ROBOT, HAND).distance(target)
+        assert dist <= 1e-3 + 1e-6 and ang <= 0.01 + 1e-5
+    assert solved >= 27
+    assert [pb.getJointState(sim._robots[ROBOT].arm_uid, j, physicsClientId=cid)[0] for j in arm.fingers] == fingers
+
+
+def test_ik_out_of_reach_fails_and_restores_the_arm(sim, desc):
+    sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+    assert sim.solve_ik(ROBOT, HAND, Pose((5.0, 0.0, 1.0)), random.Random(0), restarts=2) is None
+    assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
+
+
+def test_table_legs_collide(sim):
+    base = f"{ROBOT}/base"
+    # Under the top's middle the low base box is free; at a corner it hits a leg.
+    sim.set_base(ROBOT, Pose.from_xy_yaw(1.0, 0.0, 0.0))
+    assert (base, "table1") not in sim.collisions([base])
+    sim.set_base(ROBOT, Pose.from_xy_yaw(0.7, 0.4, 0.0))
+    assert sim.collisions([base]) == [(base, "table1")]
+
+
+def test_margin_is_a_distance_and_resting_objects_touch_nothing(sim):
+    sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
+    assert sim.collisions() == []
+    # Objects stand 1 mm above the table top: within a 2 mm margin, not in contact.
+    assert ("box1", "table1") in sim.collisions(margin=0.002)
+    assert ("box1", "table1") not in sim.collisions(margin=0.0005)
+    # The base box's +x face at 5 mm from the pen's west wall (x = -2.3 - 0.05 on its far side).
+    wall_x = -1.5 - 0.7 - 0.1
+    sim.set_base(ROBOT, Pose.from_xy_yaw(wall_x - 0.25 - 0.005, 1.5, 0.0))
+    pair = ("pen_w", f"{ROBOT}/base")
+    assert sim.collisions([ROBOT]) == []
+    assert sim.collisions([ROBOT], margin=0.004) == []
+    assert sim.collisions([ROBOT], margin=0.006) == [pair]
+    assert sim.collisions([ROBOT], margin=0.006, ignore=frozenset({frozenset(pair)})) == []
+    assert sim.collisions([ROBOT], margin=0.006, self_collisions=False) == [pair]
+
+
+def test_self_collisions_reported_allowed_pairs_never(sim, desc):
+    sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
+    rng = random.Random(5)
+    limits = sim.arm_limits(ROBOT, HAND)
+    allowed = {frozenset((f"{ROBOT}/{a}", f"{ROBOT}/{b}")) for a, b in desc.allowed_collisions}
+    seen = 0
+    for _ in range(200):
+        sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
+        for a, b in sim.collisions([ROBOT]):
+            assert a < b
+            if a.startswith(f"{ROBOT}/") and b.startswith(f"{ROBOT}/"):
+                seen += 1
+                assert frozenset((a, b)) not in allowed
+                assert frozenset((a, b)) != frozenset((f"{ROBOT}/panda_link6", f"{ROBOT}/panda_link7"))
+    assert seen > 10
+
+
+def test_parked_object_touches_nothing(sim):
+    sim.set_object_pose("box1", Pose((0.95, 0.25, 0.7)))     # into the post
+    assert ("box1", "post") in sim.collisions(["box1"])
+    sim.set_object_pose("box1", None)
+    assert sim.collisions(["box1"]) == []
+
+
+def test_unknown_options_are_refused():
+    with pytest.raises(TypeError, match="path_timeout"):
+        PyBulletBackend(contract_scene(), {ROBOT: load_robot("mobile-panda")}, path_timout=1.0)
+
+
+# -- the OMPL helpers ---------------------------------------------------------------------
+def _slot(q):
+    # A wall at |x| < 0.2 with a gap at y > 0.5.
+    return not (abs(q[0]) < 0.2 and q[1] < 0.5)
+
+
+LIMITS = [(-2.0, 2.0), (-2.0, 2.0)]
+
+
+def test_straight_motion_needs_no_planner():
+    r = planning.plan_joints(lambda q: True, (-1.0, 0.0), (1.0, 0.0), LIMITS)
+    assert r.found and r.direct and r.attempts == 0 and r.path == ((-1.0, 0.0), (1.0, 0.0))
+
+
+def test_shortcut_waypoints_are_tried_before_ompl():
+    r = planning.plan_joints(_slot, (-1.0, 0.0), (1.0, 0.0), LIMITS, shortcuts=[[(0.0, -1.9)], [(0.0, 1.0)]])
+    assert r.found and r.direct and r.path == ((-1.0, 0.0), (0.0, 1.0), (1.0, 0.0))
+
+
+def test_ompl_finds_the_gap_and_every_state_of_the_result_is_valid():
+    r = planning.plan_joints(_slot, (-1.0, 0.0), (1.0, 0.0), LIMITS, timeout=2.0)
+    assert r.found and not r.direct and r.attempts >= 1
+    for a, b in zip(r.path, r.path[1:]):
+        assert all(_slot(s) for s in planning.interpolate_joints(a, b, 0.005))
+
+
+def test_no_path_through_a_closed_wall():
+    r = planning.plan_joints(lambda q: abs(q[0]) >= 0.2, (-1.0, 0.0), (1.0, 0.0), LIMITS, timeout=0.3)
+    assert not r.found and r.reason == "no path found in 0.3 s"
+
+
+def test_dense_recheck_rejects_grazes():
+    # The planner's check accepts everything; the dense check (every 0.01) forbids a band
+    # 3 cm wide that every path must cross: each solution is rejected.
+    r = planning.plan_joints(lambda q: True, (-1.0, 0.0), (1.0, 0.0), LIMITS, timeout=0.5,
+                             dense_valid=lambda q: abs(q[0]) > 0.015, attempts=2)
+    assert not r.found and "grazed" in r.reason
+
+
+def test_se2_yaw_is_wrapped_and_pi_is_accepted():
+    # Yaw pi is outside OMPL's [-pi, pi): the helper wraps it.
+    r = planning.plan_se2(lambda s: True, (0.0, 0.0, math.pi), (1.0, 1.0, -math.pi), (-2, 2, -2, 2))
+    assert r.found
+    assert planning.wrap_angle(math.pi) == -math.pi
+    states = planning.interpolate_se2((0.0, 0.0, 3.0), (0.0, 0.0, -3.0), 0.01, 1.0)
+    # The short way round through pi, not through zero.
+    assert all(abs(s[2]) > 2.9 for s in states)
+
+
+def test_stable_seed_is_a_digest_not_hash():
+    code = "from skelcsp.backends._planning import stable_seed; print(stable_seed('a', 1, (2.0,)))"
+    outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout for _ in range(2)}
+    assert len(outs) == 1 and outs.pop().strip() == str(planning.stable_seed("a", 1, (2.0,)))
