@@ -81,6 +81,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of every sampler and planner")
     p.add_argument("--timeout", type=float, default=None, help="search time limit, seconds")
     p.add_argument("--json", action="store_true", help="print the result as JSON only")
+    p.add_argument("--domains", action="store_true",
+                   help="with --json: include every candidate and what preprocessing removed")
+    p.add_argument("--png", metavar="FILE", help="also draw the result (see `skelcsp render`)")
     _add_solver(p)
 
     p = sub.add_parser("verify", help="solve on one backend, re-check the solution on another")
@@ -123,6 +126,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         run = getattr(args, "run", None) or _COMMANDS[args.command]
         return run(args)
+    except BrokenPipeError:
+        # `skelcsp ... | head` closed the pipe: not an error of ours. Point stdout at
+        # devnull so the interpreter's final flush does not raise again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except InputError as exc:
         print(f"skelcsp: {len(exc.problems)} problem{'s' if len(exc.problems) != 1 else ''} in the input:",
               file=sys.stderr)
@@ -148,8 +156,12 @@ def _cmd_check(args) -> int:
             result = check(compiled, backend, options)
         finally:
             backend.close()
+        if args.png:
+            from skelcsp._render import render_result
+
+            render_result(compiled, result, args.png, seed=args.seed)
     if args.json:
-        print(json.dumps(result.to_dict(), indent=2))
+        print(json.dumps(result.to_dict(domains=args.domains), indent=2))
     else:
         _print_result(result, args.backend)
     return {"feasible": EXIT_FEASIBLE, "infeasible": EXIT_INFEASIBLE, "timeout": EXIT_TIMEOUT}[result.status]
