@@ -258,6 +258,8 @@ class _Search:
         self.rejected: dict[Hashable, dict[int, int]] = {}  # var -> entry index -> count
         self.visited: dict[Hashable, None] = {}  # first-visit order (an ordered set)
         self.failure: Wipeout | None = None
+        self.wipeouts: dict[Hashable, int] = {}  # var -> how often its domain emptied
+        self.first_wipeout: dict[Hashable, Wipeout] = {}  # var -> its shallowest wipeout
         self.report = SolveReport()
         self.deadline: float | None = None
 
@@ -549,10 +551,16 @@ class _Search:
 
     # -- explaining failure ------------------------------------------------------------
     def _record(self, wipeout: Wipeout) -> None:
-        # The shallowest failure explains the verdict best: deeper ones depend on more
-        # choices. On a tie the first one found stays.
-        if self.failure is None or wipeout.depth < self.failure.depth:
-            self.failure = wipeout
+        # The variable whose domain empties most often is the bottleneck every branch runs
+        # into (a base pose no grasp fits, a table with no free placement); the shallowest
+        # single dead end can be an accident of the first value tried. Ties go to the
+        # shallowest wipeout, then to the first found.
+        var = wipeout.variable
+        self.wipeouts[var] = self.wipeouts.get(var, 0) + 1
+        if var not in self.first_wipeout or wipeout.depth < self.first_wipeout[var].depth:
+            self.first_wipeout[var] = wipeout
+        best = max(self.first_wipeout, key=lambda v: (self.wipeouts[v], -self.first_wipeout[v].depth))
+        self.failure = self.first_wipeout[best]
 
     def _culprit_counts(self, var, rejected_here: dict[int, int] | None = None) -> dict[int, int]:
         counts: dict[int, int] = {}

@@ -383,15 +383,19 @@ def test_failure_by_a_dead_end_names_the_rejecting_constraints_most_first():
 
 
 def test_failure_explanation_forgets_prunings_undone_by_backtracking():
-    # Under x=1, c1 prunes y=3 and z fails at depth 2; under x=2, y=3 is back and every
-    # value of y is rejected by p2 alone: that shallower dead end is the explanation.
+    # Under x=1, c1 prunes y=3 and z fails at depth 2 (under y=1 and y=2); under x=2,
+    # y=3 is back and every value of y is rejected by p2 alone. z's domain empties most
+    # often, so z is the explanation, and the prunings of c1 undone on backtracking are
+    # not counted against y.
     c1 = Pred(lambda x, y: not (x == 1 and y == 3), name="c1")
     p2 = Pred(lambda x, y: x != 2, kind="path", name="p2")
     p3 = Pred(lambda x, z: x != 1, kind="path", name="p3")
     domains = {"x": [1, 2], "y": [1, 2, 3], "z": [1]}
     p = make_problem(domains, [(c1, ["x", "y"]), (p2, ["x", "y"]), (p3, ["x", "z"])], PRESETS["lagriffoul"])
     assert p.getSolution() is None
-    assert p.getSolver().report.failure == Wipeout("y", (p2,), "search", 1, {"x": 2})
+    report = p.getSolver().report
+    assert report.failure == Wipeout("z", (p3,), "search", 2, {"x": 1})
+    assert report.rejections["y"][p2] == 3
 
 
 def test_timeout():
