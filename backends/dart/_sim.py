@@ -70,9 +70,10 @@ _IK_ANGULAR_BOUND = 1e-3
 # DART's defaults weight the angular error 0.4 (against 1.0 for the linear one), clamp
 # the task-space error to length 1 and each joint step to 0.2 rad. On 1280 grasp-like
 # targets (16 back-offs along 80 approach lines, one descent from the description's IK
-# seed, as GeometricBackend asks) they solved 513 and jumped to another IK branch
-# between neighbouring back-offs 15 times; with equal weights, an error clamp of 0.5 and
-# 0.4 rad steps: 657 solved, 1 jump, in 0.9 ms median (PyBullet's DLS: 678, 2, 2.5 ms).
+# seed, as GeometricBackend asks; mobile-panda with its 0.25 m mount) they solved 611
+# and jumped to another IK branch between neighbouring back-offs 24 times; with equal
+# weights, an error clamp of 0.5 and 0.4 rad steps: 638 solved, no jump, 1.0 ms median
+# (PyBullet's proposal + DLS: 672, no jump, 1.4 ms).
 # Branch consistency matters: a pre-grasp and its grasp on different branches have no
 # straight joint-space motion between them, and their path check then plans (or times out).
 _IK_ANGULAR_WEIGHT = 1.0
