@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -194,6 +195,14 @@ def _domains(report, model: CSPModel, solution: dict) -> dict:
     return out
 
 
+_MORE = re.compile(r" \(\+\d+ more\)$")
+
+
+def _reason(c, assignment: dict) -> str:
+    """'predicate: reason', without a backend's '(+N more)' so like reasons count together."""
+    return f"{c.spec.predicate}: {_MORE.sub('', c.evaluate(assignment).reason)}"
+
+
 def explain(report, problem, model: CSPModel) -> tuple[str, list[str]]:
     """Say which constraint emptied which variable's domain, with the backend's reasons."""
     failure = report.failure
@@ -206,7 +215,7 @@ def explain(report, problem, model: CSPModel) -> tuple[str, list[str]]:
     if failure.stage == "preprocessing":
         for value, c in report.removed.get(var, []):
             if hasattr(c, "evaluate"):
-                reasons[f"{c.spec.predicate}: {c.evaluate({var: value}).reason}"] += 1
+                reasons[_reason(c, {var: value})] += 1
         names = sorted({c.spec.predicate for _, c in report.removed.get(var, []) if hasattr(c, "spec")})
         head = f"all {size} candidates of {var} fail {', '.join(names) or 'a unary constraint'}"
     else:
@@ -215,9 +224,8 @@ def explain(report, problem, model: CSPModel) -> tuple[str, list[str]]:
             for c in constraints:
                 if not hasattr(c, "evaluate") or any(v not in {**context, var: value} for v in c.spec.scope):
                     continue
-                verdict = c.evaluate({**context, var: value})
-                if not verdict.holds:
-                    reasons[f"{c.spec.predicate}: {verdict.reason}"] += 1
+                if not c.evaluate({**context, var: value}).holds:
+                    reasons[_reason(c, {**context, var: value})] += 1
                     break
         bound = ", ".join(f"{k}={v.note or v}" for k, v in sorted(context.items()))
         labels = ", ".join(getattr(c, "name", str(c)) for c in constraints)
@@ -227,7 +235,7 @@ def explain(report, problem, model: CSPModel) -> tuple[str, list[str]]:
         # What node consistency had already removed is part of the story.
         for name, removed in report.removed.items():
             kept = len(model.variables[name].domain) - len(removed)
-            why = Counter(f"{c.spec.predicate}: {c.evaluate({name: v}).reason}" for v, c in removed if hasattr(c, "spec"))
+            why = Counter(_reason(c, {name: v}) for v, c in removed if hasattr(c, "spec"))
             top = "; ".join(f"{n}x {r}" for r, n in why.most_common(2))
             details.append(f"preprocessing kept {kept} of {len(model.variables[name].domain)} "
                            f"candidates of {name} ({top})")
