@@ -42,10 +42,13 @@ table at a grasp): those must only not touch. Every planned path is then re-chec
 densely for contact.
 
 Determinism: a query's verdict does not depend on earlier queries. Every check stages
-the whole scene it reads (every robot's base and arms, every object), IK starts from the
-tuck configuration and draws its restarts from a ``random.Random`` seeded with the
-backend seed and a blake2b digest of the query's repr, and IK results are memoized per
-(robot, hand, base, target) so pose and path checks share them. OMPL's randomness is
+the whole scene it reads (every robot's base and arms, every object). IK is a function of
+the target alone: it descends from the description's ``ik_seeds`` (default: the tuck),
+then from a fixed list of restart configurations drawn once from the backend seed (a
+``random.Random`` seeded with a blake2b digest, never Python's salted ``hash()``), and
+the simulator gets a per-query ``random.Random`` seeded from the backend seed and the
+query's digest for anything random of its own. IK results are memoized per (robot,
+hand, base, target), so pose and path checks share them. OMPL's randomness is
 process-wide; see :mod:`skelcsp.backends._planning` for what that implies and what is
 done about it.
 """
@@ -74,7 +77,7 @@ __all__ = ["GeometricBackend", "Options"]
 class Options:
     """Tunables of :class:`GeometricBackend`, given as keyword arguments."""
 
-    ik_restarts: int = 10            # random restarts after the attempt from tuck
+    ik_restarts: int = 10            # restarts after the descents from the IK seeds
     path_timeout: float = 1.0        # seconds per path query
     path_attempts: int = 3           # plans per query when the dense re-check fails
     path_margin: float = 0.01        # clearance kept while planning, m
@@ -116,6 +119,12 @@ class GeometricBackend:
         missing = [r for r in scene.robots if r not in robots]
         if missing:
             raise ValueError(f"no robot description for {', '.join(missing)}")
+        for r, desc in robots.items():
+            for hname, h in desc.hands.items():
+                for what, q in [("tuck", h.tuck)] + [("ik_seeds", s) for s in h.ik_seeds]:
+                    if len(q) != len(h.arm_joints):
+                        raise ValueError(f"robot {desc.name!r} hand {hname!r}: {what} has {len(q)} "
+                                         f"values for {len(h.arm_joints)} arm joints")
         self.options = Options(**opts)
         self.scene = scene
         self.robots = robots
@@ -217,14 +226,14 @@ class GeometricBackend:
 
     def _stage(self, world: World, robot: str | None, base: Pose | None,
                arms: dict[str, tuple] | None = None, objects: dict[str, Pose | None] | None = None,
-               held: Iterable[Held] | None = None, attach: bool = True) -> list[tuple[Held, str]]:
+               held: Iterable[Held] | None = None) -> list[tuple[Held, str]]:
         """Put the whole scene in the state a check reads; returns the attached held
         objects with the robot holding each.
 
         ``robot`` goes to ``base`` with ``arms`` (hand -> configuration; others tucked);
         every other robot stands at its initial pose, tucked. ``objects`` overrides the
         world's resting objects (None parks one); held objects (``held``, default the
-        world's) ride with their hands when ``attach``, else are parked.
+        world's) ride with their hands; one held by an unknown hand is parked.
         """
         arms = arms or {}
         for r, desc in self.robots.items():
@@ -246,7 +255,7 @@ class GeometricBackend:
         attached = []
         for h in held:
             owner = self._owner(h.hand, robot)
-            if owner is None or not attach:
+            if owner is None:
                 self._set_object(h.obj, None)
                 continue
             self._set_object(h.obj, self.sim.end_effector(owner, h.hand) * h.grasp.inverse())
@@ -703,19 +712,15 @@ class GeometricBackend:
                 return v
             ends.append(self._collisions(robot, attached, opt.path_margin))
         mine = [(h, o) for h, o in attached if o == robot]
-        # The tucked hand is fixed in the base frame: a held object's pose in the base
-        # frame is computed once.
-        rels = [(h.obj, (self._tuck_rel[(robot, h.hand)] * h.grasp.inverse()).matrix()) for h, _ in mine]
+        # A held object rides with its (tucked) hand, which rides with the base.
+        riders = [(h.obj, self._rider(robot, h.hand, h.grasp.inverse())) for h, _ in mine]
         self._objects.update({h.obj: _MISSING for h, _ in mine})   # moved below without the cache
 
         def place(state):
-            c, s = math.cos(state[2]), math.sin(state[2])
-            pose = Pose((state[0], state[1], 0.0), (0.0, 0.0, math.sin(state[2] / 2), math.cos(state[2] / 2)))
-            self._set_base(robot, pose)
-            if rels:
-                m = np.array([[c, -s, 0, state[0]], [s, c, 0, state[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-                for obj, rel in rels:
-                    self.sim.set_object_pose(obj, Pose.from_matrix(m @ rel))
+            half = state[2] / 2
+            self._set_base(robot, Pose((state[0], state[1], 0.0), (0.0, 0.0, math.sin(half), math.cos(half))))
+            for obj, ride in riders:
+                ride(obj)
 
         plan_valid, dense_valid = self._path_validity(robot, place, mine, ends, moving_self=False)
         s = (start.xyz[0], start.xyz[1], start.yaw)

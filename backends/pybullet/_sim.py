@@ -98,6 +98,7 @@ class _Arm:
     dofs: list[int]              # positions of the arm joints in calculateInverseKinematics' result
     lo: np.ndarray = field(default=None)
     hi: np.ndarray = field(default=None)
+    z_sign: np.ndarray | None = None   # (n, 1) +-1 when every axis is its link's +-z, else None
 
 
 @dataclass
@@ -296,6 +297,9 @@ class PyBulletSimulator:
                        np.asarray(prism, bool), fingers, list(hand.finger_open),
                        [movable.index(j) for j in joints],
                        np.array([a for a, _ in limits]), np.array([b for _, b in limits]))
+            ax = np.asarray(axes, float)
+            if np.allclose(ax[:, :2], 0.0) and np.allclose(np.abs(ax[:, 2]), 1.0):
+                arm.z_sign = np.sign(ax[:, 2:3])
             for j, v in zip(fingers, hand.finger_open):
                 pb.resetJointState(uid, j, v, physicsClientId=cid)
             robot.arms[hname] = arm
@@ -405,6 +409,7 @@ class PyBulletSimulator:
         links = arm.joints  # in PyBullet the child link of joint j has index j
         query = links + [arm.ee]
         revolute = ~arm.prismatic
+        all_revolute = bool(revolute.all())
         eye6 = np.eye(6)
         stall_ref = None
         for it in range(iters):
@@ -426,12 +431,28 @@ class PyBulletSimulator:
                 stall_ref = norm
             # Geometric Jacobian from the joint frames (a child link's frame is its
             # joint's frame in URDF): axis a_k in world, column [a_k x (p - o_k); a_k].
-            origins = np.array([s[4] for s in states[:-1]])
-            axes = _rotate(np.array([s[5] for s in states[:-1]]), arm.axes)
+            joints = states[:-1]
+            origins = np.array([s[4] for s in joints])
+            quats = np.array([s[5] for s in joints])
+            if arm.z_sign is not None:
+                # Every axis is the link's +-z: the third column of each rotation.
+                x, y, z, w = quats.T
+                axes = np.empty((len(joints), 3))
+                axes[:, 0] = 2 * (x * z + y * w)
+                axes[:, 1] = 2 * (y * z - x * w)
+                axes[:, 2] = 1 - 2 * (x * x + y * y)
+                axes *= arm.z_sign
+            else:
+                axes = _rotate(quats, arm.axes)
             lever = p - origins
-            lin = np.where(revolute[:, None], _cross(axes, lever), axes)
-            ang = np.where(revolute[:, None], axes, 0.0)
-            jac = np.vstack([lin.T, ang.T])
+            if all_revolute:
+                lin, ang = _cross(axes, lever), axes
+            else:
+                lin = np.where(revolute[:, None], _cross(axes, lever), axes)
+                ang = np.where(revolute[:, None], axes, 0.0)
+            jac = np.empty((6, len(joints)))
+            jac[:3] = lin.T
+            jac[3:] = ang.T
             err = np.concatenate([ep, er])
             lam = 0.01 + 0.1 * min(norm, 1.0)
             dq = jac.T @ np.linalg.solve(jac @ jac.T + (lam * lam) * eye6, err)
@@ -516,11 +537,25 @@ class PyBulletSimulator:
 
     def _aabb(self, uid: int):
         """Axis-aligned box around every link of a body."""
-        pb, cid = self._pb, self._client
-        boxes = [pb.getAABB(uid, link, physicsClientId=cid) for link in self._links[uid]]
-        lo = [min(b[0][i] for b in boxes) for i in range(3)]
-        hi = [max(b[1][i] for b in boxes) for i in range(3)]
-        return lo, hi
+        get, cid = self._pb.getAABB, self._client
+        links = self._links[uid]
+        (x0, y0, z0), (x1, y1, z1) = get(uid, links[0], physicsClientId=cid)
+        # A plain loop: min/max over generators cost more than the 13 getAABB calls.
+        for link in links[1:]:
+            (a0, b0, c0), (a1, b1, c1) = get(uid, link, physicsClientId=cid)
+            if a0 < x0:
+                x0 = a0
+            if b0 < y0:
+                y0 = b0
+            if c0 < z0:
+                z0 = c0
+            if a1 > x1:
+                x1 = a1
+            if b1 > y1:
+                y1 = b1
+            if c1 > z1:
+                z1 = c1
+        return (x0, y0, z0), (x1, y1, z1)
 
     def _select(self, bodies: Sequence[str]):
         """(whole uids, (uid, link) pairs) named by ``bodies``."""
@@ -581,9 +616,11 @@ def _rotation(q) -> np.ndarray:
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product (np.cross costs tens of microseconds per call)."""
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-                     a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 def _rotate(quats: np.ndarray, v: np.ndarray) -> np.ndarray:
