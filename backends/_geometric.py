@@ -737,8 +737,26 @@ class GeometricBackend:
         result = planning.plan_se2(plan_valid, s, g, bounds, timeout=opt.path_timeout,
                                    dense_valid=dense_valid, step=opt.base_step,
                                    dense_step=opt.base_dense_step, radius=radius,
-                                   attempts=opt.path_attempts)
+                                   attempts=opt.path_attempts, shortcuts=self._base_vias(s, g))
         return Verdict.ok() if result.found else Verdict.fail(result.reason)
+
+    @staticmethod
+    def _base_vias(s, g) -> list[list[tuple]]:
+        """One-waypoint detours for a base move, shortest first: points around the goal
+        and the start (0.9 and 1.3 m away, 8 directions), reached with the goal's yaw.
+        Going around a table to its far side is such a detour; when one is free the
+        move needs no random numbers at all."""
+        vias = []
+        for cx, cy in ((g[0], g[1]), (s[0], s[1])):
+            for r in (0.9, 1.3):
+                for k in range(8):
+                    a = k * math.pi / 4
+                    vias.append((cx + r * math.cos(a), cy + r * math.sin(a), g[2]))
+
+        def length(v):
+            return math.hypot(v[0] - s[0], v[1] - s[1]) + math.hypot(g[0] - v[0], g[1] - v[1])
+
+        return [[v] for v in sorted(vias, key=length)]
 
     def valid_hand_path(self, world: World, *, robot: str, hand: str, base: Pose,
                         start: Pose | str, goal: Pose | str) -> Verdict:
@@ -781,6 +799,12 @@ class GeometricBackend:
 
         plan_valid, dense_valid = self._path_validity(robot, place, attached, ends)
         shortcuts = [[seed] for seed in self._seeds(robot, hand) if seed not in configs]
+        # Joint-space detours: move the first k joints first, or the last ones first
+        # (swing the folded arm round, then unfold; or unfold, then swing).
+        a, b = configs
+        for k in range(1, len(a)):
+            shortcuts.append([tuple(b[:k]) + tuple(a[k:])])
+            shortcuts.append([tuple(a[:k]) + tuple(b[k:])])
         if not isinstance(start, str) and not isinstance(goal, str):
             shortcuts.insert(0, lambda: self._cartesian(robot, hand, base, start, goal, configs))
         result = planning.plan_joints(plan_valid, configs[0], configs[1],
