@@ -140,7 +140,6 @@ def _all_valid(states: Sequence[State], valid: Validity) -> bool:
 def _plan(space, to_state, from_state, valid: Validity, start: State, goal: State,
           resolution: float, timeout: float):
     """One RRT-Connect solve; the raw path (list of states) or None."""
-    import ompl.base as ob
     import ompl.geometric as og
     import ompl.util as ou
 

@@ -14,7 +14,6 @@ from skelcsp.backends import _planning as planning
 from skelcsp.backends.pybullet import PyBulletBackend, PyBulletSimulator
 from skelcsp.geometry import Pose
 from skelcsp.plugins import load_robot
-from skelcsp.schemas.scene import Scene
 
 from .contract import BackendContract, contract_scene
 
