@@ -112,7 +112,7 @@ def compile_skeleton(skeleton: str | Path | Skeleton | None = None, *, scene: st
     """Load (defaults: the built-in example) and compile. Raises InputError on bad input."""
     loaded = domain if isinstance(domain, LoadedDomain) else load_domain(domain)
     scene_model = scene if isinstance(scene, Scene) else load_scene(scene)
-    skel = skeleton if isinstance(skeleton, Skeleton) else load_skeleton(skeleton or builtin("examples/table2.txt"))
+    skel = skeleton if isinstance(skeleton, Skeleton) else load_skeleton(skeleton or builtin("examples/table2.yaml"))
     robots = load_robots(scene_model)
     return CompiledProblem(build_model(loaded, scene_model, skel, robots), scene_model, loaded)
 
