@@ -95,16 +95,21 @@ def _walk(node: yaml.Node, loc: Loc, marks: dict, loader: yaml.SafeLoader, file:
     return loader.construct_object(node, deep=True)
 
 
+def read_text(path: str | Path) -> str:
+    """A user's file as text; a missing or unreadable file is an :class:`InputError`."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError([Problem(str(path), None, None, "", "file not found")]) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError([Problem(str(path), None, None, "", f"cannot read file: {exc}")]) from None
+
+
 def load_yaml(path: str | Path, text: str | None = None) -> Located:
     """Parse one YAML file; a syntax error or duplicate key raises :class:`InputError`."""
     file = str(path)
     if text is None:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise InputError([Problem(file, None, None, "", "file not found")]) from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InputError([Problem(file, None, None, "", f"cannot read file: {exc}")]) from None
+        text = read_text(path)
     loader = _UniqueKeyLoader(text)
     problems: list[Problem] = []
     try:

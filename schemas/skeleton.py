@@ -12,8 +12,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from skelcsp.errors import InputError, Problem
-from skelcsp.schemas._yaml import load_yaml
+from skelcsp.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas._yaml import load_yaml, read_text
 
 __all__ = ["Step", "Skeleton", "load_skeleton", "parse_plan_text"]
 
@@ -87,20 +87,12 @@ def load_skeleton(path: str | Path, text: str | None = None) -> Skeleton:
     """Read a skeleton file; ``.yaml``/``.yml`` is YAML, anything else plan text."""
     file = str(path)
     if not file.endswith((".yaml", ".yml")):
-        if text is None:
-            try:
-                text = Path(path).read_text(encoding="utf-8")
-            except FileNotFoundError:
-                raise InputError([Problem(file, None, None, "", "file not found")]) from None
-            except (OSError, UnicodeDecodeError) as exc:
-                raise InputError([Problem(file, None, None, "", f"cannot read file: {exc}")]) from None
-        return parse_plan_text(text, file)
+        return parse_plan_text(read_text(path) if text is None else text, file)
     located = load_yaml(path, text)
     data, prefix = located.data, ()
     if isinstance(data, dict):
         unknown = [k for k in data if k != "skeleton"]
         if unknown:
-            from skelcsp.errors import did_you_mean
             raise InputError([located.problem((k,), f"unknown key {k!r}", did_you_mean(k, ["skeleton"]))
                               for k in unknown])
         data, prefix = data.get("skeleton"), ("skeleton",)
@@ -117,7 +109,6 @@ def load_skeleton(path: str | Path, text: str | None = None) -> Skeleton:
             elif isinstance(item, dict):
                 extra = [k for k in item if k not in ("action", "args")]
                 if extra:
-                    from skelcsp.errors import did_you_mean
                     problems += [located.problem(loc + (k,), f"unknown key {k!r}", did_you_mean(k, ["action", "args"]))
                                  for k in extra]
                     continue
