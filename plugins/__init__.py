@@ -30,7 +30,7 @@ BACKENDS = "skelcsp.backends"
 ROBOTS = "skelcsp.robots"
 
 # Optional dependencies of the built-in plugins: module -> extra that installs it.
-_EXTRAS = {"dartpy": "dart", "pybullet": None, "ompl": None}
+_EXTRAS = {"dartpy": "dart", "pybullet": None, "ompl": None, "example_robot_data": "robots"}
 
 
 @dataclass(frozen=True)

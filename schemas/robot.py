@@ -4,17 +4,26 @@ A description names the URDF, how the base moves, and each hand: its arm joints,
 end-effector link, its gripper and its tuck configuration. Conventions every backend and
 sampler rely on: the end-effector frame's **z axis is the approach direction** (pointing
 from the palm towards the fingertips) and its **y axis is the finger closing direction**;
-its origin is the point between the fingertips (the grasp point).
+its origin is the point between the fingertips (the grasp point). A URDF whose gripper
+link follows another convention (PR2's ``r_gripper_tool_frame`` approaches along x) gives
+the fixed transform from that link to the convention's frame as ``tool_frame``.
+
+A base is either a collision box with the URDF mounted on it, or (``urdf_is_base``) the
+URDF's own mobile base: then the URDF root (a footprint frame on the floor) is placed at
+the base pose and the robot's own links are its collision geometry.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-__all__ = ["RobotDescription", "HandDescription", "UrdfSource", "BaseDescription"]
+from skelcsp.geometry import Pose
+
+__all__ = ["RobotDescription", "HandDescription", "UrdfSource", "BaseDescription", "ToolFrame"]
 
 
 class _Strict(BaseModel):
@@ -30,22 +39,60 @@ class UrdfSource(_Strict):
     package_dirs: dict[str, str] = Field(
         default_factory=dict,
         description="ROS package name -> folder (relative to the package's data root) for package:// URIs")
+    srdf: str | None = Field(
+        None, description="SRDF file, found like `path` (same package or folder): its "
+        "<disable_collisions> link pairs (MoveIt's pairs that touch by design or never can) "
+        "are allowed self-collisions, in addition to `allowed_collisions`")
 
 
 class BaseDescription(_Strict):
-    """A holonomic base (x, y, yaw) modelled as a collision box under the arm."""
+    """A holonomic base (x, y, yaw): a collision box under the arm, or (``urdf_is_base``)
+    the URDF's own base, its root placed at the base pose."""
 
     type: Literal["holonomic"] = "holonomic"
-    size: tuple[float, float, float] = Field(description="Collision box of the base: x, y, z")
+    size: tuple[float, float, float] = Field(
+        description="Collision box of the base: x, y, z. With urdf_is_base no box is built: "
+        "the size of the footprint, for drawings and for how far a turn of the base sweeps")
     mount: tuple[float, float, float] = Field(
-        description="Position of the URDF root (arm base) in the base frame; base frame is on the floor")
+        description="Position of the URDF root (arm base) in the base frame; base frame is on the floor. "
+        "With urdf_is_base usually [0, 0, 0]: the URDF root is the footprint on the floor")
     mount_yaw: float = 0.0
     urdf_is_base: bool = Field(False, description="True when the URDF already contains the mobile base")
+    reach_origin: tuple[float, float, float] | None = Field(
+        None, description="Point of the base frame that reach_radius is measured from "
+        "(default: the mount). A URDF that is its own base mounts at the floor: give its shoulders")
+
+
+class ToolFrame(_Strict):
+    """A fixed transform from a link's frame to the grasp frame: translation ``xyz`` (m),
+    then rotation ``rpy`` (rad; URDF's convention: R = Rz(yaw) Ry(pitch) Rx(roll))."""
+
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def matrix(self) -> list[list[float]]:
+        """The transform as an exact 4x4 matrix (a :class:`Pose` rounds its quaternion to
+        6 digits, which some engines reject as not quite a rotation when composed)."""
+        r, p, y = self.rpy
+        cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
+                                  math.cos(y), math.sin(y))
+        return [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, self.xyz[0]],
+                [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr, self.xyz[1]],
+                [-sp, cp * sr, cp * cr, self.xyz[2]],
+                [0.0, 0.0, 0.0, 1.0]]
+
+    def pose(self) -> Pose:
+        return Pose.from_matrix(self.matrix())
 
 
 class HandDescription(_Strict):
     arm_joints: tuple[str, ...] = Field(min_length=1)
-    end_effector: str = Field(description="Link whose frame follows the grasp-frame convention")
+    end_effector: str = Field(description="Link whose frame (times tool_frame, if given) follows "
+                              "the grasp-frame convention")
+    tool_frame: ToolFrame | None = Field(
+        None, description="Grasp frame relative to the end_effector link, when the link's own "
+        "frame does not follow the convention (z approach, y finger closing, origin between "
+        "the fingertips)")
     finger_joints: tuple[str, ...] = ()
     finger_open: tuple[float, ...] = Field((), description="Finger joint values when open")
     opening: float = Field(gt=0, description="Largest object width the open gripper takes, m")

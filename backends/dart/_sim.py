@@ -7,9 +7,12 @@ checking: no :class:`dartpy.simulation.World` is stepped, so there is none at al
 * Objects and obstacles are one box or cylinder each; a movable object is moved through
   its root joint's transform.
 * A robot is one skeleton: a body ``"base"`` whose frame lies on the floor and carries the
-  description's collision box, with the URDF's tree moved under it at ``base.mount``
-  (its root joint is fixed by the loader). The base pose is the base's root joint
-  transform, so the whole robot follows it.
+  description's collision box (none when ``base.urdf_is_base``: the URDF's own base links
+  collide), with the URDF's tree moved under it at ``base.mount`` (its root joint is
+  fixed by the loader). The base pose is the base's root joint transform, so the whole
+  robot follows it.
+* A hand's ``tool_frame`` is composed onto its end-effector link in forward kinematics,
+  and IK controls the tool point (see :meth:`DartSimulator._make_hand`).
 
 Collision checking uses DART's FCL detector (the Bullet detector inside DART is about 60x
 slower, see NOTES). FCL treats meshes as triangle soups: they are *hollow*, unlike
@@ -26,14 +29,11 @@ checked for contact only (as in the PyBullet backend).
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import math
 import os
-import re
 import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Iterator, Sequence
 
@@ -42,7 +42,8 @@ import numpy as np
 
 from skelcsp.errors import did_you_mean
 from skelcsp.geometry import Pose
-from skelcsp.schemas.robot import RobotDescription, UrdfSource
+from skelcsp.plugins.robots._files import allowed_pairs, resolve_urdf
+from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
 __all__ = ["DartSimulator", "resolve_urdf"]
@@ -145,84 +146,6 @@ def _quiet_stderr() -> Iterator[None]:
         os.close(devnull)
 
 
-# -- finding the URDF without importing the package that ships it ---------------------
-def _data_roots(package: str) -> list[Path]:
-    """Folders that may hold a pip package's data, most specific first.
-
-    ``find_spec`` locates a top-level module without executing it, so asking for
-    ``pybullet_data`` never imports pybullet. Distributions such as
-    ``example-robot-data`` install their files under ``<prefix>/share/<name>`` with no
-    importable module: those are found through the distribution's file list.
-    """
-    roots: list[Path] = []
-    for module in dict.fromkeys((package, package.replace("-", "_"))):
-        try:
-            spec = importlib.util.find_spec(module)
-        except (ImportError, ValueError):
-            spec = None
-        if spec is not None:
-            if spec.submodule_search_locations:
-                roots.extend(Path(p) for p in spec.submodule_search_locations)
-            elif spec.origin:
-                roots.append(Path(spec.origin).parent)
-    try:
-        dist = metadata.distribution(package)
-    except metadata.PackageNotFoundError:
-        dist = None
-    if dist is not None:
-        for f in dist.files or ():
-            parts = f.parts
-            if "share" in parts:
-                i = parts.index("share")
-                if i + 1 < len(parts) and parts[i + 1] == package:
-                    roots.append(Path(dist.locate_file(Path(*parts[: i + 2]))))
-                    break
-        roots.append(Path(dist.locate_file("")))
-    return list(dict.fromkeys(roots))
-
-
-def resolve_urdf(source: UrdfSource, relative_to: str | None = None) -> tuple[Path, dict[str, Path]]:
-    """The URDF file of ``source`` and the folder of every ``package://`` name it uses.
-
-    ``relative_to`` is the description file a relative, package-less path is read
-    against. Packages named in ``source.package_dirs`` are taken from there (relative to
-    the package's data root); any other package is looked for next to the URDF and in
-    its parent folders up to the data root.
-    """
-    if source.package:
-        roots = _data_roots(source.package)
-        if not roots:
-            raise FileNotFoundError(f"package {source.package!r} (holding {source.path}) is not installed")
-        root = next((r for r in roots if (r / source.path).is_file()), None)
-        if root is None:
-            raise FileNotFoundError(f"{source.path} not found in package {source.package!r} "
-                                    f"(looked in {', '.join(map(str, roots))})")
-        urdf = root / source.path
-    else:
-        urdf = Path(source.path)
-        if not urdf.is_absolute() and relative_to:
-            urdf = Path(relative_to).parent / urdf
-        if not urdf.is_file():
-            raise FileNotFoundError(f"URDF {urdf} not found")
-        root = urdf.parent
-    urdf = urdf.resolve()
-    root = root.resolve()
-    dirs = {name: (root / folder).resolve() for name, folder in source.package_dirs.items()}
-    for name in re.findall(r"package://([^/\"']+)/", urdf.read_text(errors="replace")):
-        if name in dirs:
-            continue
-        for folder in [urdf.parent, *urdf.parent.parents]:
-            if (folder / name).is_dir():
-                dirs[name] = folder / name
-                break
-            if folder.name == name:
-                dirs[name] = folder
-                break
-            if folder == root:
-                break
-    return urdf, dirs
-
-
 def _collision_only(urdf: Path) -> tuple[str, dict[str, int]]:
     """The URDF text without ``<visual>`` elements, and the number of collision
     elements per link. Nothing here renders, and the visual meshes are most of the
@@ -257,6 +180,11 @@ class _Hand:
     ik: object
     target: object
     tuck: tuple[float, ...]
+    # The description's tool_frame (grasp frame in the end-effector link's frame) as a
+    # 4x4 matrix, and the rotation that turns a grasp-frame target into the link's; None
+    # when the link's frame is the grasp frame.
+    tool: np.ndarray | None = None
+    tool_rot_inv: np.ndarray | None = None
 
 
 @dataclass
@@ -480,8 +408,13 @@ class DartSimulator:
                 up = robot.parent.get(up)
             if up is not None:
                 self._filter.addBodyNodePairToBlackList(robot.links[link], robot.links[up])
-        for a, b in desc.allowed_collisions:
+        explicit, from_srdf = allowed_pairs(desc)
+        for a, b in explicit:
             self._filter.addBodyNodePairToBlackList(self._link(robot, a), self._link(robot, b))
+        for a, b in from_srdf:
+            # An SRDF may name links this URDF lacks: those can never touch anything.
+            if a in robot.links and b in robot.links:
+                self._filter.addBodyNodePairToBlackList(robot.links[a], robot.links[b])
 
         for joint, value in desc.fixed_joints.items():
             self._joint_dof(skeleton, joint, urdf).setPosition(float(value))
@@ -545,7 +478,21 @@ class DartSimulator:
         # are ours, seeded from the caller's rng.
         solver.setMaxAttempts(1)
         solver.setNumMaxIterations(self._ik_iterations)
-        return _Hand(dofs, limits, bounded, end_effector, ik, target, tuple(hand.tuck))
+        made = _Hand(dofs, limits, bounded, end_effector, ik, target, tuple(hand.tuck))
+        if hand.tool_frame is not None:
+            # DART's IK controls the link's frame moved by a translation (setOffset): the
+            # tool's origin is reached when the target's rotation is turned back by the
+            # tool's rotation (solve_ik does that), and its error is measured at the tool
+            # point, where the acceptance tolerance applies.
+            made.tool = np.asarray(hand.tool_frame.matrix(), dtype=float)
+            made.tool_rot_inv = made.tool[:3, :3].T
+            ik.setOffset(np.asarray(made.tool[:3, 3], dtype=float))
+        return made
+
+    @staticmethod
+    def _ee_matrix(h: _Hand) -> np.ndarray:
+        m = h.end_effector.getWorldTransform().matrix()
+        return m if h.tool is None else m @ h.tool
 
     def close(self) -> None:
         """Free the engine. Idempotent."""
@@ -596,7 +543,7 @@ class DartSimulator:
 
     def end_effector(self, robot: str, hand: str) -> Pose:
         """World pose of the hand's end-effector frame (forward kinematics)."""
-        return Pose.from_matrix(self._hand(robot, hand)[1].end_effector.getWorldTransform().matrix())
+        return Pose.from_matrix(self._ee_matrix(self._hand(robot, hand)[1]))
 
     def solve_ik(self, robot: str, hand: str, target: Pose, rng, restarts: int = 10,
                  tolerance: tuple[float, float] = (_POS_TOL, _ROT_TOL)) -> Config | None:
@@ -614,7 +561,12 @@ class DartSimulator:
         """
         r, h = self._hand(robot, hand)
         goal = _pose_matrix(target)
-        h.target.setTransform(_iso(goal))
+        if h.tool is None:
+            h.target.setTransform(_iso(goal))
+        else:
+            link_goal = goal.copy()
+            link_goal[:3, :3] = goal[:3, :3] @ h.tool_rot_inv
+            h.target.setTransform(_iso(link_goal))
         start = r.skeleton.getPositions(h.dofs)
         middle = [(lo + hi) / 2 for lo, hi in h.limits]
         for attempt in range(1 + max(0, restarts)):
@@ -635,7 +587,7 @@ class DartSimulator:
                        in zip(wrapped, h.limits, h.bounded) if bounded):
                 continue
             r.skeleton.setPositions(h.dofs, np.asarray(wrapped, dtype=float))
-            reached = h.end_effector.getWorldTransform().matrix()
+            reached = self._ee_matrix(h)
             if (np.linalg.norm(reached[:3, 3] - goal[:3, 3]) <= tolerance[0]
                     and _rotation_error(reached[:3, :3], goal[:3, :3]) <= tolerance[1]):
                 return tuple(float(v) for v in wrapped)
@@ -657,7 +609,7 @@ class DartSimulator:
         Poses in a planner's inner loop)."""
         if name not in self._objects:
             raise KeyError(f"unknown movable object {name!r}: {did_you_mean(name, self._objects)}")
-        ee = self._hand(robot, hand)[1].end_effector.getWorldTransform().matrix()
+        ee = self._ee_matrix(self._hand(robot, hand)[1])
         self._objects[name].setTransformFromParentBodyNode(_iso(ee @ _pose_matrix(rel)))
 
     def object_pose(self, name: str) -> Pose:

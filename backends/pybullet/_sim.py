@@ -8,18 +8,23 @@ with ``reset*`` calls and only collision queries are asked.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import math
 import os
+import re
+import shutil
 import sys
+import tempfile
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
+from skelcsp.errors import did_you_mean
 from skelcsp.geometry import Pose
+from skelcsp.plugins.robots._files import allowed_pairs, resolve_urdf
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
@@ -28,18 +33,11 @@ __all__ = ["PyBulletSimulator", "import_pybullet"]
 _pb = None
 
 
-def import_pybullet():
-    """Import pybullet with file descriptors 1 and 2 pointed at /dev/null.
-
-    pybullet's C extension prints "pybullet build time: ..." with C stdio when it is
-    imported (NOTES say stdout; the 3.2.7 wheel here writes it to stderr). ``--json``
-    needs a clean stdout and a CLI user needs no noise, so the import runs with both fds
-    redirected. C's buffers are flushed before the fds are restored, or a buffered line
-    would come out later, at exit. A failing import still raises its ImportError.
-    """
-    global _pb
-    if _pb is not None:
-        return _pb
+@contextlib.contextmanager
+def _quiet_fds():
+    """File descriptors 1 and 2 pointed at /dev/null, C stdio buffers flushed before they
+    are restored (or a buffered line would come out later, at exit). Does nothing when
+    the process has no fd 1 or 2 (daemonised): there is nothing to protect."""
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
@@ -47,26 +45,38 @@ def import_pybullet():
             pass
     try:
         saved = [os.dup(1), os.dup(2)]
-    except OSError:  # no fd 1 or 2 at all (daemonised): nothing to protect
-        import pybullet
-
-        _pb = pybullet
-        return _pb
+    except OSError:
+        yield
+        return
     devnull = os.open(os.devnull, os.O_WRONLY)
     try:
         os.dup2(devnull, 1)
         os.dup2(devnull, 2)
-        import pybullet
-
+        yield
+    finally:
         try:
             ctypes.CDLL(None).fflush(None)
         except (OSError, AttributeError):  # no libc symbol table: nothing buffered to lose
             pass
-    finally:
         os.dup2(saved[0], 1)
         os.dup2(saved[1], 2)
         for fd in saved + [devnull]:
             os.close(fd)
+
+
+def import_pybullet():
+    """Import pybullet with file descriptors 1 and 2 pointed at /dev/null.
+
+    pybullet's C extension prints "pybullet build time: ..." with C stdio when it is
+    imported (NOTES say stdout; the 3.2.7 wheel here writes it to stderr). ``--json``
+    needs a clean stdout and a CLI user needs no noise, so the import runs with both fds
+    redirected. A failing import still raises its ImportError.
+    """
+    global _pb
+    if _pb is not None:
+        return _pb
+    with _quiet_fds():
+        import pybullet
     _pb = pybullet
     return _pb
 
@@ -99,6 +109,12 @@ class _Arm:
     lo: np.ndarray = field(default=None)
     hi: np.ndarray = field(default=None)
     z_sign: np.ndarray | None = None   # (n, 1) +-1 when every axis is its link's +-z, else None
+    # The description's tool_frame (grasp frame in the end-effector link's frame) as
+    # (xyz, quat), its inverse, and its rotation matrix; None when the link's frame is
+    # the grasp frame.
+    tool: tuple | None = None
+    tool_inv: tuple | None = None
+    tool_r: np.ndarray | None = None
 
 
 @dataclass
@@ -193,32 +209,56 @@ class PyBulletSimulator:
                                           height=body.size[1], physicsClientId=cid)
         return pb.createMultiBody(mass, col, -1, [0.0, 0.0, 0.0], physicsClientId=cid)
 
-    def _urdf_path(self, desc: RobotDescription) -> Path:
-        src = desc.urdf
-        if src.package in (None, ""):
-            path = Path(src.path)
-            if not path.is_absolute() and desc.source:
-                path = Path(desc.source).parent / path
-            return path
-        if src.package == "pybullet_data":
-            return _pybullet_data() / src.path
-        root = resources.files(src.package.replace("-", "_"))
-        return Path(str(root)) / src.path
+    def _load_urdf(self, desc: RobotDescription) -> tuple[int, Path]:
+        """Load the description's URDF; returns its body id and file.
 
-    def _load_robot(self, rname: str, desc: RobotDescription) -> None:
+        PyBullet resolves ``package://NAME/rest`` as ``NAME/rest`` relative to the URDF's
+        folder, then to the client's search paths (the Panda's ``package://meshes/...``
+        sits next to its URDF). Any other layout (example-robot-data's
+        ``package://example-robot-data/robots/...`` lies folders above the URDF) is loaded
+        from a copy whose package URIs and relative mesh paths are rewritten to absolute
+        paths, with the folders :func:`resolve_urdf` found, the same ones DART is given.
+        A search path would work too, but it is one per client and shared by every body.
+        """
         pb, cid = self._pb, self._client
-        path = self._urdf_path(desc)
-        if desc.urdf.package_dirs:
-            for folder in desc.urdf.package_dirs.values():
-                pb.setAdditionalSearchPath(str(path.parent / folder), physicsClientId=cid)
+        path, dirs = resolve_urdf(desc.urdf, desc.source)
+        load = path
+        tmp = None
+        if any(folder != path.parent / name for name, folder in dirs.items()):
+            text = path.read_text(errors="replace")
+
+            def absolute(m: re.Match) -> str:
+                fn = m.group(2)
+                if fn.startswith("package://"):
+                    name, _, rest = fn[len("package://"):].partition("/")
+                    if name in dirs:
+                        fn = str(dirs[name] / rest)
+                elif not os.path.isabs(fn) and "://" not in fn:
+                    fn = str(path.parent / fn)
+                return f"{m.group(1)}{fn}{m.group(3)}"
+
+            tmp = Path(tempfile.mkdtemp(prefix="skelcsp-urdf-"))
+            load = tmp / path.name
+            load.write_text(re.sub(r'(filename\s*=\s*")([^"]*)(")', absolute, text))
         # useFixedBase=False on purpose: the root link of a fixed-base multibody is static,
         # and Bullet skips static-static pairs, so the arm's root would never be reported
         # touching a table or an obstacle. The simulation is never stepped, so a free base
         # stays where it is put. URDF_USE_SELF_COLLISION checks every non-parent link pair;
         # the pairs that touch by design are filtered by name (NOTES: the EXCLUDE_ALL_PARENTS
-        # flag would leave only finger-finger checked).
-        uid = pb.loadURDF(str(path), useFixedBase=False, flags=pb.URDF_USE_SELF_COLLISION,
-                          physicsClientId=cid)
+        # flag would leave only finger-finger checked). The loader prints a warning line
+        # per link without inertia (dozens on a PR2): silenced, with the fds.
+        try:
+            with _quiet_fds():
+                uid = pb.loadURDF(str(load), useFixedBase=False, flags=pb.URDF_USE_SELF_COLLISION,
+                                  physicsClientId=cid)
+        finally:
+            if tmp is not None:
+                shutil.rmtree(tmp, ignore_errors=True)
+        return uid, path
+
+    def _load_robot(self, rname: str, desc: RobotDescription) -> None:
+        pb, cid = self._pb, self._client
+        uid, path = self._load_urdf(desc)
         # resetBasePositionAndOrientation places the root's centre of mass, not its URDF
         # frame (NOTES: 5 cm on the Panda); remember the offset to compose with.
         com = pb.getDynamicsInfo(uid, -1, physicsClientId=cid)[3:5]
@@ -238,6 +278,16 @@ class PyBulletSimulator:
             parent[j] = info[16]
         for link in range(-1, n):
             has_shape[link] = bool(pb.getCollisionShapeData(uid, link, physicsClientId=cid))
+        # A mesh PyBullet cannot find or read leaves its link without collision geometry,
+        # with only a warning (silenced above): say so rather than check against nothing.
+        lost = [name for name, count in _collision_counts(path).items()
+                if count and name in by_link and not has_shape[by_link[name]]]
+        if lost:
+            raise FileNotFoundError(
+                f"{path}: PyBullet loaded no collision geometry for link(s) {', '.join(lost[:5])}"
+                f"{' ...' if len(lost) > 5 else ''} (a mesh file is missing or in a format it "
+                f"cannot read; package folders: "
+                f"{', '.join(f'{k}={v}' for k, v in resolve_urdf(desc.urdf, desc.source)[1].items()) or 'none'})")
         # calculateInverseKinematics answers one value per movable joint, in joint order.
         movable = [j for j in range(n) if pb.getJointInfo(uid, j, physicsClientId=cid)[2] != pb.JOINT_FIXED]
         box_uid = None
@@ -268,20 +318,29 @@ class PyBulletSimulator:
             while up != -1 and not has_shape[up]:
                 up = parent[up]
             robot.allowed.add(frozenset({link_names[link], link_names[up]}))
-        for a, b in desc.allowed_collisions:
+        explicit, from_srdf = allowed_pairs(desc)
+        for a, b in explicit:
             for x in (a, b):
                 if x != "base" and x not in by_link:
-                    raise ValueError(f"robot {desc.name!r}: allowed_collisions names unknown link {x!r}")
+                    raise ValueError(f"robot {desc.name!r}: allowed_collisions names unknown link {x!r}: "
+                                     f"{did_you_mean(x, by_link)}")
+            robot.allowed.add(frozenset({f"{rname}/{a}", f"{rname}/{b}"}))
+        for a, b in from_srdf:
             robot.allowed.add(frozenset({f"{rname}/{a}", f"{rname}/{b}"}))
         for jname, value in desc.fixed_joints.items():
             if jname not in by_joint:
-                raise ValueError(f"robot {desc.name!r}: fixed joint {jname!r} is not in the URDF")
+                raise ValueError(f"robot {desc.name!r}: fixed joint {jname!r} is not in the URDF: "
+                                 f"{did_you_mean(jname, by_joint)}")
             pb.resetJointState(uid, by_joint[jname], value, physicsClientId=cid)
         for hname, hand in desc.hands.items():
-            missing = [j for j in hand.arm_joints + hand.finger_joints if j not in by_joint]
-            if missing or hand.end_effector not in by_link:
-                what = missing or [hand.end_effector]
-                raise ValueError(f"robot {desc.name!r} hand {hname!r}: {', '.join(what)} not in the URDF")
+            for j in hand.arm_joints + hand.finger_joints:
+                if j not in by_joint:
+                    raise ValueError(f"robot {desc.name!r} hand {hname!r}: joint {j!r} is not in the "
+                                     f"URDF: {did_you_mean(j, by_joint)}")
+            if hand.end_effector not in by_link:
+                raise ValueError(f"robot {desc.name!r} hand {hname!r}: end effector link "
+                                 f"{hand.end_effector!r} is not in the URDF: "
+                                 f"{did_you_mean(hand.end_effector, by_link)}")
             joints = [by_joint[j] for j in hand.arm_joints]
             limits, axes, prism = [], [], []
             for j in joints:
@@ -297,6 +356,13 @@ class PyBulletSimulator:
                        np.asarray(prism, bool), fingers, list(hand.finger_open),
                        [movable.index(j) for j in joints],
                        np.array([a for a, _ in limits]), np.array([b for _, b in limits]))
+            if hand.tool_frame is not None:
+                # Exact, from the rpy (a Pose would round the quaternion to 6 digits).
+                m = np.asarray(hand.tool_frame.matrix(), dtype=float)
+                quat = pb.getQuaternionFromEuler(hand.tool_frame.rpy)
+                arm.tool = (tuple(hand.tool_frame.xyz), quat)
+                arm.tool_inv = pb.invertTransform(arm.tool[0], quat)
+                arm.tool_r = m[:3, :3]
             ax = np.asarray(axes, float)
             if np.allclose(ax[:, :2], 0.0) and np.allclose(np.abs(ax[:, 2]), 1.0):
                 arm.z_sign = np.sign(ax[:, 2:3])
@@ -349,9 +415,12 @@ class PyBulletSimulator:
     def _ee(self, robot: str, hand: str):
         r = self._robots[robot]
         # Index 4/5 is the URDF link frame; 0/1 would be the link's centre of mass.
-        s = self._pb.getLinkState(r.arm_uid, r.arms[hand].ee, computeForwardKinematics=True,
+        arm = r.arms[hand]
+        s = self._pb.getLinkState(r.arm_uid, arm.ee, computeForwardKinematics=True,
                                   physicsClientId=self._client)
-        return s[4], s[5]
+        if arm.tool is None:
+            return s[4], s[5]
+        return self._pb.multiplyTransforms(s[4], s[5], arm.tool[0], arm.tool[1])
 
     def arm_config(self, robot: str, hand: str) -> tuple[float, ...]:
         """The hand's arm joints as they are now."""
@@ -395,9 +464,14 @@ class PyBulletSimulator:
 
     def _propose(self, r: _Robot, arm: _Arm, q, target: Pose, rounds: int = 2):
         pb, cid = self._pb, self._client
+        # PyBullet's IK places the link's frame: ask for the link pose that puts the
+        # tool frame at the target.
+        xyz, quat = target.xyz, target.quat
+        if arm.tool_inv is not None:
+            xyz, quat = pb.multiplyTransforms(xyz, quat, arm.tool_inv[0], arm.tool_inv[1])
         for _ in range(rounds):
             pb.resetJointStatesMultiDof(r.arm_uid, arm.joints, [[v] for v in q], physicsClientId=cid)
-            sol = pb.calculateInverseKinematics(r.arm_uid, arm.ee, target.xyz, target.quat,
+            sol = pb.calculateInverseKinematics(r.arm_uid, arm.ee, xyz, quat,
                                                 maxNumIterations=10, residualThreshold=1e-5,
                                                 physicsClientId=cid)
             q = np.clip(_wrap_into(np.array([sol[k] for k in arm.dofs]), arm.lo, arm.hi), arm.lo, arm.hi)
@@ -417,8 +491,14 @@ class PyBulletSimulator:
             states = pb.getLinkStates(uid, query, computeForwardKinematics=True, physicsClientId=cid)
             ee = states[-1]
             p = np.asarray(ee[4])
+            rot = _rotation(ee[5])
+            if arm.tool is not None:
+                # The tool frame: the Jacobian below is taken at its origin, and its
+                # angular part is the same for every frame of the link.
+                p = p + rot @ np.asarray(arm.tool[0])
+                rot = rot @ arm.tool_r
             ep = tp - p
-            er = _rotation_error(_rotation(ee[5]), tr)
+            er = _rotation_error(rot, tr)
             npos, nrot = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
             if npos < tol[0] and nrot < tol[1]:
                 return q
@@ -599,6 +679,14 @@ class PyBulletSimulator:
         if r.box_uid is not None:
             out.append(f"{robot}/base")
         return out
+
+
+def _collision_counts(urdf: Path) -> dict[str, int]:
+    """Number of ``<collision>`` elements per link of a URDF file."""
+    import xml.etree.ElementTree as ET
+
+    return {link.get("name"): len(link.findall("collision"))
+            for link in ET.parse(urdf).getroot().iter("link")}
 
 
 def _yaw_quat(yaw: float) -> tuple[float, float, float, float]:

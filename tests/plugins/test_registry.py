@@ -15,7 +15,7 @@ def test_builtins_are_declared_without_importing_them():
             "b = available('skelcsp.backends'); r = available('skelcsp.robots'); "
             "print(sorted(b), sorted(r), 'pybullet' in sys.modules, 'dartpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "['dart', 'pybullet'] ['mobile-panda'] False False"
+    assert out.strip() == "['dart', 'pybullet'] ['mobile-panda', 'pr2', 'tiago'] False False"
 
 
 def test_unknown_name_suggests_the_closest():
