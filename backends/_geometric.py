@@ -13,7 +13,7 @@ end-effector convention of :mod:`skelcsp.schemas.robot`):
 
 * reachable base pose -- at ``B`` with every arm tucked (carrying what ``world`` holds)
   the robot touches nothing, and the object's centre lies within ``reach_radius`` of
-  the arm mount.
+  the arm mount (or the base's ``reach_origin``, if given).
 * placeable base pose -- the same while carrying, and the plane's usable area (its top
   minus the placement padding) comes within ``reach_radius`` of the mount.
 * graspable hand pose -- the object is no wider across the fingers (the hand's y axis)
@@ -470,8 +470,11 @@ class GeometricBackend:
 
     # -- pose constraints -----------------------------------------------------------------
     def _mount(self, robot: str, base: Pose) -> np.ndarray:
+        """World point that ``reach_radius`` is measured from: the base's
+        ``reach_origin`` if it gives one (a URDF that is its own base mounts on the
+        floor), else the arm mount."""
         b = self.robots[robot].base
-        return np.asarray((base * Pose(b.mount)).xyz)
+        return np.asarray((base * Pose(b.reach_origin if b.reach_origin is not None else b.mount)).xyz)
 
     def reachable_base_pose(self, world: World, *, robot: str, obj: str, obj_pose: Pose, base: Pose) -> Verdict:
         """At ``base`` (arms tucked, carrying what it holds) the robot collides with
