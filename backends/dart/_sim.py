@@ -408,6 +408,28 @@ class DartSimulator:
                 up = robot.parent.get(up)
             if up is not None:
                 self._filter.addBodyNodePairToBlackList(robot.links[link], robot.links[up])
+        # Links that no hand's arm joint moves relative to each other never change their
+        # contact: their pairs are not checked (as in the PyBullet backend).
+        moving = {j for h in desc.hands.values() for j in h.arm_joints}
+        group = {link: link for link in robot.links}
+
+        def root(link: str) -> str:
+            while group[link] != link:
+                link = group[link]
+            return link
+
+        for link, body in robot.links.items():
+            up = robot.parent.get(link)
+            if up is not None and body.getParentJoint().getName() not in moving:
+                group[root(link)] = root(up)
+        rigid: dict[str, list[str]] = {}
+        for link in robot.links:
+            if link in shaped:
+                rigid.setdefault(root(link), []).append(link)
+        for links in rigid.values():
+            for i, a in enumerate(links):
+                for b in links[i + 1:]:
+                    self._filter.addBodyNodePairToBlackList(robot.links[a], robot.links[b])
         explicit, from_srdf = allowed_pairs(desc)
         for a, b in explicit:
             self._filter.addBodyNodePairToBlackList(self._link(robot, a), self._link(robot, b))

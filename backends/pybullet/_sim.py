@@ -318,6 +318,29 @@ class PyBulletSimulator:
             while up != -1 and not has_shape[up]:
                 up = parent[up]
             robot.allowed.add(frozenset({link_names[link], link_names[up]}))
+        # Links that no hand's arm joint moves relative to each other (a PR2's base, torso
+        # and head; a gripper's palm and its fingers, held open) never change their
+        # contact, so their pairs are not checked: a pair touching there would touch in
+        # every check, a pair apart never touches.
+        moving = {by_joint[j] for h in desc.hands.values() for j in h.arm_joints if j in by_joint}
+        group = {link: link for link in range(-1, n)}
+
+        def root(link: int) -> int:
+            while group[link] != link:
+                link = group[link]
+            return link
+
+        for j in range(n):
+            if j not in moving:
+                group[root(j)] = root(parent[j])
+        rigid: dict[int, list[int]] = {}
+        for link in range(-1, n):
+            if has_shape[link]:
+                rigid.setdefault(root(link), []).append(link)
+        for links in rigid.values():
+            for i, a in enumerate(links):
+                for b in links[i + 1:]:
+                    robot.allowed.add(frozenset({link_names[a], link_names[b]}))
         explicit, from_srdf = allowed_pairs(desc)
         for a, b in explicit:
             for x in (a, b):
