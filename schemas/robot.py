@@ -115,6 +115,10 @@ class RobotDescription(_Strict):
         default_factory=dict, description="Joints held at a value (torso, the other arm, ...)")
     allowed_collisions: tuple[tuple[str, str], ...] = Field(
         (), description="Link pairs of the model that touch by design")
+    ignore_links: tuple[str, ...] = Field(
+        (), description="Links whose collision geometry is left out of every check: volumes "
+        "of the URDF that are not the robot's shape (TIAGo's hand_safety_box encloses the open "
+        "hand, so any grasped object would touch it)")
     source: str | None = Field(None, exclude=True, description="File it was read from")
 
     @classmethod

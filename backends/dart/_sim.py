@@ -377,11 +377,21 @@ class DartSimulator:
         root_joint.setTransformFromParentBodyNode(_iso(_xyz_yaw(*desc.base.mount, desc.base.mount_yaw)))
 
         robot = _Robot(name, skeleton, base_joint)
+        for link in desc.ignore_links:
+            if link not in collision_counts:
+                raise KeyError(f"robot {desc.name!r}: ignore_links names unknown link {link!r}: "
+                               f"{did_you_mean(link, collision_counts)}")
         for i in range(skeleton.getNumBodyNodes()):
             body = skeleton.getBodyNode(i)
             robot.links[body.getName()] = body
             if body.getParentBodyNode() is not None:
                 robot.parent[body.getName()] = body.getParentBodyNode().getName()
+            if body.getName() in desc.ignore_links:
+                # Out of every collision group: its shapes are never registered as units.
+                for shape in body.getShapeNodes():
+                    if shape.hasCollisionAspect():
+                        shape.removeCollisionAspect()
+                continue
             shapes = [s for s in body.getShapeNodes() if s.hasCollisionAspect()]
             expected = collision_counts.get(body.getName(), 0)
             if len(shapes) < expected:

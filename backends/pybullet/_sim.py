@@ -127,6 +127,7 @@ class _Robot:
     link_names: dict[int, str]   # link index (-1 = root) -> full name "robot/link"
     arms: dict[str, _Arm] = field(default_factory=dict)
     allowed: set[frozenset[str]] = field(default_factory=set)
+    ignored: set[str] = field(default_factory=set)   # names of links out of every check
 
 
 class PyBulletSimulator:
@@ -142,6 +143,7 @@ class PyBulletSimulator:
         self._park: dict[str, tuple[float, float, float]] = {}
         self._env_uids: list[int] = []                 # every uid, for distance queries
         self._links: dict[int, list[int]] = {}         # uid -> its links that have shapes
+        self._ignored: set[str] = set()                # robot links no check looks at
 
     # -- building -------------------------------------------------------------------------
     def load(self, scene: Scene, robots: dict[str, RobotDescription]) -> None:
@@ -288,6 +290,16 @@ class PyBulletSimulator:
                 f"{' ...' if len(lost) > 5 else ''} (a mesh file is missing or in a format it "
                 f"cannot read; package folders: "
                 f"{', '.join(f'{k}={v}' for k, v in resolve_urdf(desc.urdf, desc.source)[1].items()) or 'none'})")
+        ignored: set[str] = set()
+        for name in desc.ignore_links:
+            if name not in by_link:
+                raise ValueError(f"robot {desc.name!r}: ignore_links names unknown link {name!r}: "
+                                 f"{did_you_mean(name, by_link)}")
+            # Out of the broadphase (no contacts, no cost) and, for distance queries,
+            # which do not read the filter, out of every pair by name.
+            pb.setCollisionFilterGroupMask(uid, by_link[name], 0, 0, physicsClientId=cid)
+            has_shape[by_link[name]] = False
+            ignored.add(f"{rname}/{name}")
         # calculateInverseKinematics answers one value per movable joint, in joint order.
         movable = [j for j in range(n) if pb.getJointInfo(uid, j, physicsClientId=cid)[2] != pb.JOINT_FIXED]
         box_uid = None
@@ -297,7 +309,7 @@ class PyBulletSimulator:
             # A mass for the same reason as the objects: a static base box would never be
             # reported touching a static table.
             box_uid = pb.createMultiBody(1.0, col, -1, [0.0, 0.0, half[2]], physicsClientId=cid)
-        robot = _Robot(rname, desc, uid, box_uid, com, link_names)
+        robot = _Robot(rname, desc, uid, box_uid, com, link_names, ignored=ignored)
         for link, full in link_names.items():
             self._names[(uid, link)] = full
         self._owner[uid] = rname
@@ -393,6 +405,7 @@ class PyBulletSimulator:
                 pb.resetJointState(uid, j, v, physicsClientId=cid)
             robot.arms[hname] = arm
         self._robots[rname] = robot
+        self._ignored |= ignored
 
     def close(self) -> None:
         """Free the engine. Idempotent."""
@@ -691,6 +704,8 @@ class PyBulletSimulator:
             return
         ra, rb = na.split("/", 1)[0], nb.split("/", 1)[0]
         if ra == rb and ra in self._robots and pair in self._robots[ra].allowed:
+            return
+        if self._ignored and (na in self._ignored or nb in self._ignored):
             return
         found.add((na, nb) if na < nb else (nb, na))
 

@@ -1,7 +1,7 @@
 """Built-in robot descriptions, registered in the ``skelcsp.robots`` entry-point group.
 
 Each is a YAML file next to this module (a :class:`~skelcsp.schemas.RobotDescription`);
-the factories only add what data cannot say: that ``pr2`` needs the
+the factories only add what data cannot say: that ``pr2`` and ``tiago`` need the
 ``example-robot-data`` distribution (the ``robots`` extra), checked before anything is
 read so that a missing install says how to fix it.
 """
@@ -12,7 +12,7 @@ from skelcsp.errors import PluginError
 from skelcsp.plugins.robots._files import package_installed
 from skelcsp.schemas.robot import RobotDescription
 
-__all__ = ["mobile_panda", "pr2", "describe"]
+__all__ = ["mobile_panda", "pr2", "tiago", "describe"]
 
 
 def describe(yaml_file, requires: str | None = None, extra: str | None = None,
@@ -36,3 +36,9 @@ def pr2() -> RobotDescription:
     """Willow Garage's PR2 from example-robot-data: its own holonomic base, two arms
     (``rgripper``, ``lgripper``), torso and head held."""
     return describe(files(__package__) / "pr2.yaml", "example-robot-data", "robots", "pr2")
+
+
+def tiago() -> RobotDescription:
+    """PAL Robotics' TIAGo from example-robot-data: its own base, one arm with the Hey5
+    hand (``gripper``), torso and head held."""
+    return describe(files(__package__) / "tiago.yaml", "example-robot-data", "robots", "tiago")

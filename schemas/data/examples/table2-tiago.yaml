@@ -1,0 +1,26 @@
+# The paper's example (Figure 2, Table 2) with a TIAGo: it moves object03 from table01
+# to table02 with its Hey5 hand (needs pip install 'skelcsp[robots]').
+# Skeleton: table2-tiago.txt.
+robots:
+  tiago:
+    plugin: tiago
+    base: [0.0, 0.0, 0.0]          # x, y, yaw
+    pose_ref: Binit
+    hands:
+      gripper: {pose_ref: Hinit}
+
+planes:
+  table01: {center: [1.1, 0.0], size: [0.6, 0.8], height: 0.7}
+  table02: {center: [-1.1, 0.0], size: [0.6, 0.8], height: 0.7}
+
+objects:
+  object01: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [1.15, 0.25]}
+  object02: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [1.25, -0.2]}
+  object03: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [0.9, 0.0], pose_ref: Oinit}
+
+sampling:
+  preset: D1
+  # The Hey5's collision box reaches 7 cm below its grasp point: grasp 3 cm above the
+  # object's centre, or the box would dip into the table.
+  grasp: {heights: [0.03], angles: 8}
+  place: {heights: [0.03], angles: 8}
