@@ -118,7 +118,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-_COMMAND_MODULES: list[str] = ["skelcsp._render", "skelcsp._plan", "skelcsp._robot_check"]
+_COMMAND_MODULES: list[str] = ["skelcsp._render", "skelcsp._plan", "skelcsp._robot_check", "skelcsp._bench"]
 
 
 def main(argv: list[str] | None = None) -> int:

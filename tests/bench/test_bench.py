@@ -1,0 +1,359 @@
+"""`skelcsp bench` and its scene generator: behaviour, not timings.
+
+The generator is checked for determinism and for the invariants that keep a cell
+feasible (keep-clear zones, free start poses, obstacles on the tables); the grid for its
+deduplication; aggregation and ratios on made-up records, timeouts included; and one tiny
+real run (1 cell x 2 configurations) through the command line.
+"""
+
+import json
+import math
+
+import pytest
+
+from skelcsp import _bench as bench
+from skelcsp._scenegen import (HAND_CLEARANCE, PLACEMENT_GAP, Zone, _base_scene, footprint_radius,
+                               generate_scene, keep_clear_zones)
+from skelcsp.cli import main
+
+
+# -- scene generator -------------------------------------------------------------------
+def _plane_xy(plane, x, y):
+    c, s = math.cos(plane.yaw), math.sin(plane.yaw)
+    dx, dy = x - plane.center[0], y - plane.center[1]
+    return c * dx + s * dy, -s * dx + c * dy
+
+
+def test_same_arguments_same_scene_and_seed_changes_it():
+    a = generate_scene(6, seed=3, domain="D2")
+    assert a == generate_scene(6, seed=3, domain="D2")
+    assert a.obstacles != generate_scene(6, seed=4, domain="D2").obstacles
+    assert a.sampling.preset == "D2"
+
+
+def test_fewer_obstacles_are_a_prefix_of_more():
+    o2, o3 = generate_scene(3, seed=5), generate_scene(6, seed=5)
+    assert all(o3.obstacles[name] == body for name, body in o2.obstacles.items())
+    assert len(o2.obstacles) == 6 and len(o3.obstacles) == 12
+
+
+def test_no_obstacles_is_the_paper_layout():
+    base = _base_scene()
+    scene = generate_scene(0, seed=0)
+    assert scene.obstacles == {}
+    assert scene.objects == base.objects and scene.planes == base.planes and scene.robots == base.robots
+
+
+@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("n", [3, 6])
+def test_obstacles_keep_clear_of_zones_objects_each_other_and_stay_on_their_table(seed, n):
+    scene = generate_scene(n, seed=seed)
+    zones = keep_clear_zones(scene)
+    per_plane = {p: 0 for p in scene.planes}
+    obstacles = list(scene.obstacles.values())
+    for i, ob in enumerate(obstacles):
+        plane = scene.planes[ob.on]
+        per_plane[ob.on] += 1
+        u, v = _plane_xy(plane, *ob.xy)
+        r = footprint_radius(ob)
+        assert abs(u) + r <= plane.size[0] / 2 + 1e-6 and abs(v) + r <= plane.size[1] / 2 + 1e-6
+        assert not [z.why for z in zones if z.plane == ob.on and z.hits(u, v, r)]
+        for name, obj in scene.objects.items():   # start poses stay free
+            ox, oy = scene.body_center(name)[:2]
+            assert math.hypot(ob.xy[0] - ox, ob.xy[1] - oy) >= r + footprint_radius(obj)
+        for other in obstacles[i + 1:]:
+            assert math.hypot(ob.xy[0] - other.xy[0], ob.xy[1] - other.xy[1]) >= r + footprint_radius(other)
+    assert set(per_plane.values()) == {n}
+
+
+def test_zones_protect_both_targets_and_two_spread_placement_cells():
+    scene = _base_scene()
+    zones = keep_clear_zones(scene)
+    whys = [z.why for z in zones]
+    assert any("pick object03" in w for w in whys) and any("pick object01" in w for w in whys)
+    cells = [z for z in zones if z.radius > 0 and z.why.startswith("placement")]
+    assert len(cells) == 2 and all(z.plane == "table02" for z in cells)
+    # on the side of table02 facing the robot's start (table02 is at x = -1, the robot at 0)
+    assert all(z.u0 > 0 for z in cells)
+    assert abs(cells[0].v0 - cells[1].v0) >= PLACEMENT_GAP - 1e-9
+    # object03 (0.8, 0) on table01 (centre 1.0): its corridor runs to the near edge x = 0.7
+    corridor = next(z for z in zones if z.why == "pick object03: approach across the -u edge")
+    assert corridor.u0 < -0.3 and corridor.v0 == pytest.approx(-HAND_CLEARANCE)
+
+
+def test_kept_placement_cells_are_real_candidates():
+    from skelcsp.compiler import compile_skeleton
+    from skelcsp.schemas.load import builtin
+
+    for domain in ("D1", "D2"):
+        scene = generate_scene(6, seed=1, domain=domain)
+        compiled = compile_skeleton(builtin("examples/table2.yaml"), scene=scene)
+        plane = scene.planes["table02"]
+        grid = {(round(c.rel.xyz[0], 6), round(c.rel.xyz[1], 6)) for c in compiled.model.variables["Oplace"].domain}
+        for z in keep_clear_zones(scene):
+            if z.radius and z.plane == "table02":
+                x = plane.center[0] + z.u0
+                y = plane.center[1] + z.v0
+                assert (round(x, 6), round(y, 6)) in grid
+
+
+def test_without_keep_clear_obstacles_may_enter_the_zones():
+    hits = 0
+    for seed in range(20):
+        scene = generate_scene(6, seed=seed, keep_clear=False)
+        zones = keep_clear_zones(scene)
+        for ob in scene.obstacles.values():
+            u, v = _plane_xy(scene.planes[ob.on], *ob.xy)
+            hits += any(z.plane == ob.on and z.hits(u, v, footprint_radius(ob)) for z in zones)
+    assert hits > 0
+
+
+def test_zone_geometry():
+    disc = Zone("t", 0.0, 0.0, radius=0.1)
+    assert disc.hits(0.15, 0.0, 0.06) and not disc.hits(0.17, 0.0, 0.06)
+    rect = Zone("t", 0.0, 0.0, 1.0, 0.5)
+    assert rect.hits(0.5, 0.25, 0.01)            # inside
+    assert rect.hits(1.05, 0.25, 0.06) and not rect.hits(1.07, 0.25, 0.06)
+    assert not rect.hits(1.05, 0.55, 0.06)       # corner: distance sqrt(2) * 0.05 > 0.06
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"obstacles": -1, "seed": 0}, "non-negative"),
+    ({"obstacles": 3, "seed": 0, "domain": "D3"}, "D1 or D2"),
+    ({"obstacles": 3, "seed": 0, "targets": ("object99",)}, "object99"),
+    ({"obstacles": 3, "seed": 0, "place_on": "table99"}, "table99"),
+    ({"obstacles": 200, "seed": 0}, "too full"),
+])
+def test_bad_generator_arguments_raise_value_error(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        generate_scene(**kwargs)
+
+
+# -- grid and deduplication ------------------------------------------------------------
+def test_full_grid_is_twelve_cells_in_paper_order():
+    cells = bench.select_cells()
+    assert [c.name for c in cells][:4] == ["P1-D1-O1", "P1-D1-O2", "P1-D1-O3", "P1-D2-O1"]
+    assert len(cells) == 12 and cells[-1].name == "P2-D2-O3"
+    assert [c.n_obstacles for c in cells[:3]] == [0, 3, 6]
+
+
+def test_paper_preset_runs_once_for_all_figures():
+    configs, canonical = bench.dedup_configs()
+    names = [c.name for c in configs]
+    assert names.count("paper") == 1 and len(names) == len(set(names)) == 11
+    assert canonical["pose-fc"] == "paper" and "pose-fc" not in names
+    assert "pose-fc" in next(c for c in configs if c.name == "paper").aliases
+    for f, fig in bench.FIGURES.items():
+        assert all(canonical[n] in names for _, n in fig["series"])
+
+
+def test_each_config_resolves_to_the_options_it_names():
+    configs, _ = bench.dedup_configs()
+    by = {c.name: c.options() for c in configs}
+    assert (by["lozano-perez"].ordering, by["lozano-perez"].propagation) == ("mrv", "ac")
+    assert (by["lagriffoul"].ordering, by["lagriffoul"].propagation) == ("action", "pose-fc")
+    assert by["no-propagation"].propagation == "none" and by["fc"].propagation == "fc"
+    assert not by["no-preprocessing"].preprocessing and not by["no-constraint-ordering"].constraint_ordering
+    # every pair of configurations differs in at least one option
+    keys = {(o.ordering, o.propagation, o.preprocessing, o.constraint_ordering) for o in by.values()}
+    assert len(keys) == len(by)
+
+
+def test_dedup_merges_whatever_resolves_equal_and_figure_subsets():
+    configs, canonical = bench.dedup_configs((9,))
+    assert [c.name for c in configs] == ["paper", "no-preprocessing"]
+    # a key that sees only the ordering merges every propagation variant into one
+    configs, canonical = bench.dedup_configs((12,), key=lambda preset, o: o.get("ordering", preset))
+    assert [c.name for c in configs] == ["paper"] and canonical["no-propagation"] == "paper"
+
+
+def test_plan_is_seed_major_and_complete():
+    cells = bench.select_cells(("P1",), ("D1",), ("O1", "O3"))
+    configs, _ = bench.dedup_configs((9, 11))
+    plan = bench.build_plan(cells, configs, (0, 1))
+    assert len(plan) == 2 * 3 * 2
+    assert [s.seed for s in plan] == [0] * 6 + [1] * 6
+    assert len({(s.cell, s.config.name, s.seed) for s in plan}) == len(plan)
+
+
+# -- aggregation and ratios ------------------------------------------------------------
+def _rec(cell, config, seed, status="feasible", path=10, pose=100, seconds=1.0, **kw):
+    stats = {"path_checks": path, "pose_checks": pose, "cache_hits": 0, "nodes": 5, "backtracks": 0,
+             "seconds": seconds}
+    return {"cell": cell, "config": config, "seed": seed, "status": status, "stats": stats, **kw}
+
+
+def test_aggregate_median_and_spread():
+    recs = [_rec("A", "paper", s, path=p, seconds=t) for s, p, t in ((0, 10, 1.0), (1, 14, 3.0), (2, 12, 2.0))]
+    m = bench.aggregate(recs)[("A", "paper")]["metrics"]
+    assert m["path_checks"] == {"median": 12, "min": 10, "max": 14, "exact": True, "n": 3, "censored": 0}
+    assert m["seconds"]["median"] == 2.0
+
+
+def test_a_timeout_is_never_fast():
+    # The timed-out run stopped with fewer path checks than the others: the median is only
+    # a lower bound, and it is flagged so.
+    recs = [_rec("A", "x", 0, path=30), _rec("A", "x", 1, path=40),
+            _rec("A", "x", 2, status="timeout", path=5, seconds=20.0)]
+    agg = bench.aggregate(recs)[("A", "x")]
+    assert agg["statuses"] == {"feasible": 2, "timeout": 1}
+    assert agg["metrics"]["path_checks"]["median"] == 30 and not agg["metrics"]["path_checks"]["exact"]
+    # seconds at the timeout are above the others: that median is exact
+    assert agg["metrics"]["seconds"]["exact"] and agg["metrics"]["seconds"]["median"] == 1.0
+
+
+def test_errors_and_killed_runs_do_not_count_as_figures():
+    recs = [_rec("A", "x", 0), {"cell": "A", "config": "x", "seed": 1, "status": "error", "stats": {}},
+            {"cell": "A", "config": "x", "seed": 2, "status": "timeout", "stats": {"seconds": 30.0}}]
+    m = bench.aggregate(recs)[("A", "x")]["metrics"]
+    assert m["path_checks"]["n"] == 1 and m["seconds"]["n"] == 2 and m["seconds"]["exact"] is False
+
+
+def test_ratios_exact_bounded_and_range():
+    recs = []
+    for s in range(3):
+        recs += [_rec("A", "paper", s, path=10, seconds=1.0), _rec("A", "mrv", s, path=30, seconds=2.0),
+                 _rec("B", "paper", s, path=20, seconds=4.0), _rec("B", "mrv", s, path=10, seconds=1.0)]
+    recs += [_rec("C", "paper", s, path=10) for s in range(3)]
+    recs += [_rec("C", "mrv", s, status="timeout", path=50, seconds=30.0) for s in range(3)]
+    rats = bench.ratios(bench.aggregate(recs), ["A", "B", "C"], ["paper", "mrv"])
+    r = rats["mrv"]["path_checks"]
+    assert r["cells"]["A"] == {"value": 3.0, "bound": "="}
+    assert r["cells"]["B"] == {"value": 0.5, "bound": "="}
+    assert r["cells"]["C"]["bound"] == ">=" and r["at_least"] == [5.0]
+    assert (r["min"], r["max"], r["exact_cells"]) == (0.5, 3.0, 2)
+    assert r["gmean"] == pytest.approx(math.sqrt(1.5))
+    # counting the timed-out cell at its lower bound, rather than dropping it
+    assert r["gmean_at_least"] == pytest.approx(7.5 ** (1 / 3))
+    assert (r["wins"], r["ties"], r["losses"]) == (2, 0, 1)
+    assert "paper" not in rats
+
+
+def test_ratio_when_the_paper_times_out_is_an_upper_bound():
+    recs = [_rec("A", "paper", 0, status="timeout", path=8), _rec("A", "fc", 0, path=40)]
+    r = bench.ratios(bench.aggregate(recs), ["A"], ["paper", "fc"])["fc"]["path_checks"]
+    assert r["cells"]["A"] == {"value": 5.0, "bound": "<="} and r["min"] is None
+
+
+def test_cell_labels_and_disagreements():
+    recs = [_rec("A", "paper", 0), _rec("A", "mrv", 0, status="timeout"),
+            _rec("B", "paper", 0, status="infeasible"), _rec("B", "mrv", 0, status="timeout"),
+            _rec("C", "paper", 0, status="timeout"),
+            _rec("D", "paper", 0), _rec("D", "mrv", 0, status="infeasible"), _rec("D", "paper", 1)]
+    labels = bench.cell_labels(recs)
+    assert labels["A"]["label"] == "feasible" and labels["B"]["label"] == "infeasible"
+    assert labels["C"]["label"] == "unknown"
+    assert labels["D"]["label"] == "feasible" and labels["D"]["disagreements"] == [
+        {"seed": 0, "infeasible": ["mrv"], "feasible": ["paper"]}]
+    mixed = bench.cell_labels([_rec("E", "paper", 0), _rec("E", "paper", 1, status="infeasible")])
+    assert mixed["E"]["label"] == "1 feasible, 1 infeasible"
+
+
+def test_summary_orders_series_against_the_paper():
+    recs = []
+    for s in range(2):
+        recs += [_rec("A", "paper", s, path=10), _rec("A", "lagriffoul", s, path=20),
+                 _rec("A", "lozano-perez", s, path=40)]
+    agg = bench.aggregate(recs)
+    _, canonical = bench.dedup_configs()
+    rats = bench.ratios(agg, ["A"], ["paper", "lagriffoul", "lozano-perez"])
+    (fig,) = bench.summary(agg, rats, (13,), canonical)
+    assert fig["observed_order"]["path_checks"] == ["ours", "Lagriffoul (action order + pose FC)", "Lozano-Perez (MRV + AC)"]
+    assert fig["paper_order"] == fig["observed_order"]["path_checks"] and fig["agrees"]["path_checks"]
+    assert [x["path_checks"] for x in fig["series"]] == [1.0, 4.0, 2.0]
+
+
+def test_progress_writes_plain_lines_when_not_a_terminal(capsys):
+    import io
+
+    out = io.StringIO()
+    p = bench.Progress(2, stream=out)
+    p.update({"cell": "P1-D1-O1", "config": "paper", "seed": 0, "status": "feasible"})
+    p.update({"cell": "P1-D1-O1", "config": "mrv", "seed": 0, "status": "timeout"})
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 2 and "2/2" in lines[1] and "\r" not in out.getvalue() and "T1" in lines[1]
+
+
+# -- the command -----------------------------------------------------------------------
+@pytest.mark.parametrize("argv, message", [
+    (["--seeds", "0,x"], "--seeds"),
+    (["--seeds", "-1"], "--seeds"),
+    (["--obstacles", "O4"], "'O1', 'O2', 'O3'"),
+    (["--skeletons", "P3"], "--skeletons"),
+    (["--figures", "14"], "--figures"),
+    (["--timeout", "-5"], "--timeout"),
+    (["--timeout", "nan"], "--timeout"),
+    (["--jobs", "0"], "--jobs"),
+])
+def test_bad_input_exits_2_with_a_message(argv, message, capsys):
+    assert main(["bench", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_unknown_backend_exits_2(capsys):
+    assert main(["bench", "--quick", "--backend", "pybulet"]) == 2
+    assert "did you mean 'pybullet'" in capsys.readouterr().err
+
+
+def test_plots_without_matplotlib_say_how_to_install(monkeypatch, capsys, tmp_path):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)   # import matplotlib -> ModuleNotFoundError
+    assert main(["bench", "--quick", "--plots", str(tmp_path)]) == 2
+    assert "pip install 'skelcsp[plots]'" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """One cell x two configurations (Figure 9) x one seed, on the real backend."""
+    out = tmp_path_factory.mktemp("bench") / "report.json"
+    import contextlib
+    import io
+
+    stdout = io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        code = main(["bench", "--skeletons", "P1", "--domains", "D1", "--obstacles", "O2", "--figures", "9",
+                     "--seeds", "0", "--timeout", "60", "--json", "--save", str(out)])
+    return code, stdout.getvalue(), out
+
+
+def test_tiny_real_run(tiny_run):
+    code, stdout, saved = tiny_run
+    assert code == 0
+    report = json.loads(stdout)
+    assert json.loads(saved.read_text()) == report
+    assert [c["name"] for c in report["cells"]] == ["P1-D1-O2"]
+    assert sorted(r["config"] for r in report["runs"]) == ["no-preprocessing", "paper"]
+    for r in report["runs"]:
+        assert r["status"] in ("feasible", "infeasible", "timeout"), r.get("error")
+        assert r["stats"]["path_checks"] >= 0 and r["stats"]["seconds"] >= 0
+    assert report["labels"]["P1-D1-O2"]["label"] in ("feasible", "infeasible", "unknown")
+    assert set(report["ratios"]) == {"no-preprocessing"}
+    assert report["machine"]["cores"] >= 1 and report["settings"]["seeds"] == [0]
+    assert report["summary"][0]["figure"] == 9
+
+
+def test_saved_report_renders_as_a_table(tiny_run, capsys):
+    _, _, saved = tiny_run
+    assert main(["bench", "--load", str(saved)]) == 0
+    out = capsys.readouterr().out
+    assert "P1-D1-O2" in out and "no-preprocessing" in out and "path checks" in out
+    assert "Figure 9" in out and "speed-up" in out
+
+
+def test_plots_one_png_per_figure(tiny_run, tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    _, _, saved = tiny_run
+    assert main(["bench", "--load", str(saved), "--plots", str(tmp_path)]) == 0
+    files = sorted(p.name for p in tmp_path.iterdir())
+    assert files == ["figure9.png"]
+    assert (tmp_path / "figure9.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_load_of_a_bad_file_exits_2(tmp_path, capsys):
+    bad = tmp_path / "x.json"
+    bad.write_text("{not json")
+    assert main(["bench", "--load", str(bad)]) == 2
+    assert "--load" in capsys.readouterr().err
