@@ -187,23 +187,8 @@ def _parse_urdf(path: Path) -> _Urdf:
     return _Urdf(links, joints, parent_joint)
 
 
-def _mesh_files(urdf_path: Path, urdf: _Urdf, package_dirs: dict[str, Path]):
-    """(link, filename, resolved path or None) of every collision mesh."""
-    for name, link in urdf.links.items():
-        for mesh in link.iterfind("collision/geometry/mesh"):
-            fn = mesh.get("filename", "")
-            if fn.startswith("package://"):
-                pkg, _, rest = fn[len("package://"):].partition("/")
-                folder = package_dirs.get(pkg)
-                yield name, fn, (folder / rest) if folder is not None else None
-            elif fn.startswith("file://"):
-                yield name, fn, Path(fn[len("file://"):])
-            else:
-                yield name, fn, (urdf_path.parent / fn)
-
-
 def _check_description(desc, report: Report, out) -> _Urdf | None:
-    from skelcsp.plugins.robots._files import allowed_pairs, resolve_urdf
+    from skelcsp.plugins.robots._files import allowed_pairs, missing_meshes, resolve_urdf
 
     try:
         path, dirs = resolve_urdf(desc.urdf, desc.source)
@@ -218,14 +203,13 @@ def _check_description(desc, report: Report, out) -> _Urdf | None:
     out(f"  urdf: {path}")
     out(f"        {len(urdf.links)} links, {len(urdf.joints)} joints"
         + (f"; package folders: {', '.join(f'{k}={v}' for k, v in dirs.items())}" if dirs else ""))
-    missing_meshes = [(link, fn) for link, fn, found in _mesh_files(path, urdf, dirs)
-                      if found is None or not found.is_file()]
-    for link, fn in missing_meshes[:5]:
+    missing = missing_meshes(path, dirs)
+    for link, fn in missing[:5]:
         report.problem(f"link {link!r}: collision mesh {fn} not found"
                        + ("" if not fn.startswith("package://") else
                           f" (known package folders: {', '.join(dirs) or 'none'}; set urdf.package_dirs)"))
-    if len(missing_meshes) > 5:
-        report.problem(f"{len(missing_meshes) - 5} more collision meshes not found")
+    if len(missing) > 5:
+        report.problem(f"{len(missing) - 5} more collision meshes not found")
 
     def joint_problem(where: str, joint: str) -> bool:
         if joint in urdf.joints:

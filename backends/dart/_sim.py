@@ -42,7 +42,7 @@ import numpy as np
 
 from skelcsp.errors import did_you_mean
 from skelcsp.geometry import Pose
-from skelcsp.plugins.robots._files import allowed_pairs, resolve_urdf
+from skelcsp.plugins.robots._files import allowed_pairs, missing_meshes, resolve_urdf
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
@@ -361,6 +361,14 @@ class DartSimulator:
         with _quiet_stderr():
             model = loader.parseSkeletonString(text, dart.common.Uri.createFromPath(str(urdf)))
         if model is None:
+            # The parser's reasons went to the silenced stderr; a missing mesh is the
+            # usual one, and can be named.
+            lost = missing_meshes(urdf, package_dirs)
+            if lost:
+                raise FileNotFoundError(
+                    f"{urdf}: collision mesh {lost[0][1]} of link {lost[0][0]!r} not found"
+                    f"{f' (+{len(lost) - 1} more)' if len(lost) > 1 else ''}; package folders: "
+                    f"{', '.join(f'{k}={v}' for k, v in package_dirs.items()) or 'none'}")
             raise ValueError(f"DART could not parse {urdf}")
 
         skeleton = dart.dynamics.Skeleton(name)

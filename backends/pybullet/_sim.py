@@ -24,7 +24,7 @@ import numpy as np
 
 from skelcsp.errors import did_you_mean
 from skelcsp.geometry import Pose
-from skelcsp.plugins.robots._files import allowed_pairs, resolve_urdf
+from skelcsp.plugins.robots._files import allowed_pairs, missing_meshes, resolve_urdf
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
@@ -253,6 +253,16 @@ class PyBulletSimulator:
             with _quiet_fds():
                 uid = pb.loadURDF(str(load), useFixedBase=False, flags=pb.URDF_USE_SELF_COLLISION,
                                   physicsClientId=cid)
+        except pb.error as exc:
+            # PyBullet says only "Cannot load URDF file." (its reasons went to the
+            # silenced fds); a missing mesh is the usual one, and can be named.
+            lost = missing_meshes(path, dirs)
+            if lost:
+                raise FileNotFoundError(
+                    f"{path}: collision mesh {lost[0][1]} of link {lost[0][0]!r} not found"
+                    f"{f' (+{len(lost) - 1} more)' if len(lost) > 1 else ''}; package folders: "
+                    f"{', '.join(f'{k}={v}' for k, v in dirs.items()) or 'none'}") from None
+            raise ValueError(f"PyBullet could not load {path}: {exc}") from None
         finally:
             if tmp is not None:
                 shutil.rmtree(tmp, ignore_errors=True)
@@ -713,7 +723,8 @@ class PyBulletSimulator:
     def robot_names(self, robot: str) -> list[str]:
         """Names of the robot's collision bodies."""
         r = self._robots[robot]
-        out = list(r.link_names.values())
+        # Links with collision geometry only (an ignored link has none here).
+        out = [r.link_names[link] for link in self._links[r.arm_uid]]
         if r.box_uid is not None:
             out.append(f"{robot}/base")
         return out

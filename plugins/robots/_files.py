@@ -21,7 +21,7 @@ from pathlib import Path
 from skelcsp.schemas.robot import RobotDescription, UrdfSource
 
 __all__ = ["data_roots", "resolve_urdf", "resolve_file", "srdf_pairs", "allowed_pairs",
-           "package_installed"]
+           "package_installed", "collision_meshes", "missing_meshes"]
 
 
 def package_installed(package: str) -> bool:
@@ -118,6 +118,28 @@ def resolve_urdf(source: UrdfSource, relative_to: str | None = None) -> tuple[Pa
             if folder == root:
                 break
     return urdf, dirs
+
+
+def collision_meshes(urdf: Path, package_dirs: dict[str, Path]):
+    """(link, filename as written, resolved path or None) of every collision mesh of a
+    URDF file; None when its ``package://`` name has no known folder."""
+    for link in ET.parse(urdf).getroot().iter("link"):
+        for mesh in link.iterfind("collision/geometry/mesh"):
+            fn = mesh.get("filename", "")
+            if fn.startswith("package://"):
+                pkg, _, rest = fn[len("package://"):].partition("/")
+                folder = package_dirs.get(pkg)
+                yield link.get("name"), fn, (folder / rest) if folder is not None else None
+            elif fn.startswith("file://"):
+                yield link.get("name"), fn, Path(fn[len("file://"):])
+            else:
+                yield link.get("name"), fn, urdf.parent / fn
+
+
+def missing_meshes(urdf: Path, package_dirs: dict[str, Path]) -> list[tuple[str, str]]:
+    """(link, filename) of the collision meshes of a URDF file that are not on disk."""
+    return [(link, fn) for link, fn, path in collision_meshes(urdf, package_dirs)
+            if path is None or not path.is_file()]
 
 
 def srdf_pairs(path: Path) -> list[tuple[str, str]]:
