@@ -39,7 +39,7 @@ def _stdout_to_stderr(active: bool):
 
 def _add_inputs(p: argparse.ArgumentParser) -> None:
     p.add_argument("skeleton", nargs="?", help="skeleton file: YAML or Fast Downward plan text "
-                   "(default: the built-in Table 2 example)")
+                   "(default: the built-in Table 2 example, schemas/data/examples/table2.yaml)")
     p.add_argument("--scene", help="scene YAML (default: the built-in example scene)")
     p.add_argument("--domain", help="domain YAML (default: the built-in pick-and-place domain)")
 
