@@ -115,6 +115,7 @@ class _Arm:
     tool: tuple | None = None
     tool_inv: tuple | None = None
     tool_r: np.ndarray | None = None
+    propose: bool = True         # start each descent from calculateInverseKinematics' answer
 
 
 @dataclass
@@ -401,6 +402,13 @@ class PyBulletSimulator:
                        np.asarray(prism, bool), fingers, list(hand.finger_open),
                        [movable.index(j) for j in joints],
                        np.array([a for a, _ in limits]), np.array([b for _, b in limits]))
+            # calculateInverseKinematics works on every movable joint of the body: on a
+            # PR2 (30 of them: both arms, torso, head, laser tilt, 12 finger joints) a call
+            # costs ~1 ms against ~10 us on the Panda (9), and its answer for the arm
+            # barely helps the polish there: on 360 side grasps in front of the base 194
+            # solved with it, 193 without, in 11.3 s against 7.4 s (TIAGo, 48 joints: 165
+            # and 161, 20.5 s and 11.3 s). It is kept where the arm is most of the body.
+            arm.propose = len(movable) <= 2 * len(joints)
             if hand.tool_frame is not None:
                 # Exact, from the rpy (a Pose would round the quaternion to 6 digits).
                 m = np.asarray(hand.tool_frame.matrix(), dtype=float)
@@ -501,7 +509,9 @@ class PyBulletSimulator:
         for _ in range(restarts):
             starts.append(np.array([rng.uniform(a, b) for a, b in arm.limits]))
         for q0 in starts:
-            q = self._propose(r, arm, np.clip(q0, lo, hi), target)
+            q = np.clip(q0, lo, hi)
+            if arm.propose:
+                q = self._propose(r, arm, q, target)
             q = self._dls(r, arm, q, tp, tr, lo, hi, tolerance)
             if q is not None:
                 return tuple(float(v) for v in q)
@@ -629,13 +639,29 @@ class PyBulletSimulator:
         found: set[tuple[str, str]] = set()
         if self_collisions:
             pb.performCollisionDetection(physicsClientId=cid)
+            confirmed: dict[tuple, bool] = {}
             for cp in pb.getContactPoints(physicsClientId=cid):
                 if cp[8] > 0.0:
                     continue
                 a, b = (cp[1], cp[3]), (cp[2], cp[4])
                 if sel is not None and not (self._in(a, sel) or self._in(b, sel)):
                     continue
-                self._keep(names[a], names[b], ignore, found)
+                # Bullet keeps a pair's persistent manifold after a reset moved one body
+                # far away (the broadphase has not dropped the pair yet) and re-projects
+                # its old points as a deep "penetration": object03 moved 0.4 m off box5
+                # still reported -0.455 m. A fresh narrow-phase query on the reported
+                # link pair tells a stale manifold from a real contact; only pairs that
+                # would be reported pay for it.
+                trial: set = set()
+                self._keep(names[a], names[b], ignore, trial)
+                if not trial or trial <= found:
+                    continue
+                key = (a, b)
+                if key not in confirmed:
+                    confirmed[key] = any(pt[8] <= 0.0 for pt in pb.getClosestPoints(
+                        a[0], b[0], 0.0, linkIndexA=a[1], linkIndexB=b[1], physicsClientId=cid))
+                if confirmed[key]:
+                    found |= trial
         if margin > 0.0 or not self_collisions:
             uids = self._env_uids if sel is None else sorted({u for u, _ in sel[1]} | set(sel[0]))
             done: set[tuple[int, int]] = set()

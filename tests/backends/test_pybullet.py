@@ -218,3 +218,23 @@ def test_stable_seed_is_a_digest_not_hash():
     code = "from skelcsp.backends._planning import stable_seed; print(stable_seed('a', 1, (2.0,)))"
     outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout for _ in range(2)}
     assert len(outs) == 1 and outs.pop().strip() == str(planning.stable_seed("a", 1, (2.0,)))
+
+
+def test_a_moved_object_leaves_no_stale_contact():
+    # Bullet kept the old manifold of object03 and box5 after a reset moved object03
+    # 0.4 m away and reported it as a -0.455 m penetration (found by benchmarks/agreement.py).
+    from skelcsp.backends.pybullet._sim import PyBulletSimulator
+    from skelcsp.compiler import compile_skeleton
+    from skelcsp.geometry import Pose
+    from skelcsp.schemas.load import builtin
+
+    compiled = compile_skeleton(scene=builtin("examples/table2-O2.yaml"))
+    sim = PyBulletSimulator()
+    sim.load(compiled.scene, compiled.model.robots)
+    try:
+        sim.set_object_pose("object03", Pose((-1.2, 0.3, 0.661)))
+        assert ("box5", "object03") in sim.collisions(["object03"])
+        sim.set_object_pose("object03", Pose((-0.8, 0.3, 0.661)))
+        assert sim.collisions(["object03"]) == []
+    finally:
+        sim.close()
