@@ -113,7 +113,7 @@ def test_cli_writes_the_scene(tmp_path):
     (["--size", "12x12"], "out of range"),
     (["--size", "big"], "expected WIDTHxHEIGHT"),
     (["--camera", "0,100"], "elevation"),
-    (["--domain-view", "Breech"], "did you mean 'breach'"),
+    (["--domain-view", "Breech"], "did you mean 'Breach'"),
     (["--scene", "no/such/scene.yaml"], "file not found"),
     (["--result", "no/such/result.json"], "result file not found"),
     (["--out", "no/such/dir/x.png"], "cannot write"),
@@ -141,8 +141,8 @@ def test_keyframes_follow_the_skeleton(solved):
     compiled, result = solved
     frames = keyframes(compiled, _poses(compiled, result.to_dict()))
     assert [f.refs for f in frames] == [
-        ["Binit"], ["breach"], ["hpre"], ["hgrasp"], ["hpost"], ["Hinit"], ["bplace"],
-        ["hlow"], ["hplace"], ["hret", "oplace"], ["Hinit"]]
+        ["Binit"], ["Breach"], ["Hpre"], ["Hgrasp"], ["Hpost"], ["Hinit"], ["Bplace"],
+        ["Hlow"], ["Hplace"], ["Hret", "Oplace"], ["Hinit"]]
     held = [bool(f.held) for f in frames]
     # held from the lift after the grasp until the release at the place pose
     assert held == [False, False, False, False, True, True, True, True, True, False, False]
@@ -174,13 +174,13 @@ def test_cli_re_renders_a_saved_result(solved, tmp_path):
 def test_domain_view_numbers_candidates_like_the_result(solved, tmp_path):
     compiled, result = solved
     info = render_domain(compiled, result, "Breach", tmp_path / "d.png")
-    rows = result.domains["breach"]
+    rows = result.domains["Breach"]
     assert [r["number"] for r in info.rows] == list(range(1, len(rows) + 1))
     assert [r["status"] for r in info.rows] == [r["status"] for r in rows]
     removed = [r for r in info.rows if r["status"] == "removed"]
     assert removed and all(r["reason"].startswith("reachableBasePose") for r in removed)
     assert read_png(info.paths[0]).shape == (480, 640, 3)
-    other = render_domain(compiled, result, "oplace", tmp_path / "o.png")
+    other = render_domain(compiled, result, "Oplace", tmp_path / "o.png")
     assert difference(read_png(other.paths[0]), read_png(info.paths[0])) > 0.05
 
 
@@ -200,7 +200,7 @@ def test_frames_one_per_key_pose(solved, tmp_path):
     compiled, result = solved
     info = render_frames(compiled, result, tmp_path / "frames", size=(320, 240))
     names = [p.name for p in info.paths]
-    assert names[0] == "000-initial.png" and names[1] == "001-breach.png" and len(names) == 11
+    assert names[0] == "000-initial.png" and names[1] == "001-Breach.png" and len(names) == 11
     imgs = [read_png(p) for p in info.paths]
     assert all(i.shape == (240, 320, 3) for i in imgs)
     # every move changes the picture
