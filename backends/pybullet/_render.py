@@ -442,7 +442,7 @@ class Studio:
         self.scene = scene
         self.robots = robots
         self.seed = int(seed)
-        self.sim = PyBulletSimulator()
+        self.sim = PyBulletSimulator(visual=True)
         self.sim.load(scene, robots)
         # The simulator keeps its handles private; reading them (never writing) is how
         # a picture knows which body is which. Gathered here, in one place.

@@ -134,7 +134,9 @@ class _Robot:
 class PyBulletSimulator:
     """Scene, robots and collision queries in one PyBullet DIRECT client."""
 
-    def __init__(self) -> None:
+    def __init__(self, visual: bool = False) -> None:
+        """``visual=True`` also loads the URDFs' visual meshes (for pictures)."""
+        self._visual = visual
         self._pb = import_pybullet()
         self._client: int | None = None
         self._names: dict[tuple[int, int], str] = {}   # (uid, link) -> name
@@ -227,15 +229,20 @@ class PyBulletSimulator:
         path, dirs = resolve_urdf(desc.urdf, desc.source)
         load = path
         tmp = None
-        if any(folder != path.parent / name for name, folder in dirs.items()):
+        # Checks never look at visual meshes, and parsing them is most of the load:
+        # the Panda loads in 0.47 s with them and 0.035 s without (first load in a
+        # process). Only pictures (skelcsp render) ask for them.
+        if not self._visual or any(folder != path.parent / name for name, folder in dirs.items()):
             text = path.read_text(errors="replace")
+            if not self._visual:
+                text = re.sub(r"<visual\b.*?</visual>", "", text, flags=re.S)
 
             def absolute(m: re.Match) -> str:
                 fn = m.group(2)
                 if fn.startswith("package://"):
                     name, _, rest = fn[len("package://"):].partition("/")
-                    if name in dirs:
-                        fn = str(dirs[name] / rest)
+                    # PyBullet's own rule for an unknown package: NAME/rest next to the URDF.
+                    fn = str(dirs[name] / rest) if name in dirs else str(path.parent / name / rest)
                 elif not os.path.isabs(fn) and "://" not in fn:
                     fn = str(path.parent / fn)
                 return f"{m.group(1)}{fn}{m.group(3)}"
