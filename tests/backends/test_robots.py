@@ -174,7 +174,7 @@ def test_pr2_tool_frame_turns_x_approach_into_z(pr2, pr2_sim):
     # The convention's approach (z) is the tool frame's x; the closing (y) is its y.
     assert np.allclose(with_tool.rotation()[:, 2], link.rotation()[:, 0], atol=1e-6)
     assert np.allclose(with_tool.rotation()[:, 1], link.rotation()[:, 1], atol=1e-6)
-    assert with_tool.xyz == link.xyz
+    assert with_tool.xyz == pytest.approx(link.xyz, abs=1e-6)   # the offset is a pure rotation
 
 
 @needs_erd
