@@ -335,7 +335,7 @@ def _probe_scene(desc):
     }), width
 
 
-def _check_backend(name: str, desc, report: Report, out) -> None:
+def _check_backend(name: str, desc, report: Report, out, optional: bool = False) -> None:
     from skelcsp.backends._geometric import GeometricBackend
     from skelcsp.backends.protocol import World
     from skelcsp.geometry import Pose
@@ -344,7 +344,13 @@ def _check_backend(name: str, desc, report: Report, out) -> None:
     try:
         cls = load_backend(name)
     except PluginError as exc:
-        report.problem(f"{name}: {exc}")
+        # Under --backend all, a backend whose optional dependency is missing (the
+        # registry's "... which is not installed; install it with ...") is skipped: the
+        # robot is not at fault. Asked for by name, or broken otherwise, it is a problem.
+        if optional and "which is not installed" in str(exc):
+            out(f"{name}: skipped: {exc}")
+        else:
+            report.problem(f"{name}: {exc}")
         return
     scene, width = _probe_scene(desc)
     start = time.perf_counter()
@@ -456,7 +462,7 @@ def check_robot(name: str, backend: str = "all", out=lambda *_: None) -> Report:
         # readable on stdout.
         with _stdout_to_stderr(True):
             lines: list[str] = []
-            _check_backend(b, desc, report, lines.append)
+            _check_backend(b, desc, report, lines.append, optional=backend == "all")
         for line in lines:
             out(line)
     return report

@@ -338,3 +338,15 @@ def test_robot_check_passes_the_mobile_panda():
                            "pybullet"], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "robot 'mobile-panda': no problems" in done.stdout
+
+
+def test_robot_check_skips_an_uninstalled_backend_unless_asked_for_it():
+    run = ("import sys; sys.modules['dartpy'] = None\n"
+           "from skelcsp.cli import main\n"
+           "sys.exit(main(['robot-check', 'mobile-panda', '--backend', sys.argv[1]]))")
+    done = subprocess.run([sys.executable, "-c", run, "all"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "dart: skipped" in done.stdout and "pip install 'skelcsp[dart]'" in done.stdout
+    done = subprocess.run([sys.executable, "-c", run, "dart"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 2
+    assert "- dart: backend 'dart' needs the Python module 'dartpy'" in done.stdout
