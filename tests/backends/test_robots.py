@@ -209,7 +209,9 @@ def test_pr2_forward_kinematics_agree_across_simulators(pr2):
         s.load(scene, {"a": pr2})
     rng = random.Random(3)
     limits = sims[0].arm_limits("a", "rgripper")
-    assert limits == pytest.approx(sims[1].arm_limits("a", "rgripper"))
+    # approx takes flat sequences only (pytest >= 9.2 refuses nested ones)
+    flat = lambda pairs: [v for pair in pairs for v in pair]
+    assert flat(limits) == pytest.approx(flat(sims[1].arm_limits("a", "rgripper")))
     for _ in range(10):
         q = [rng.uniform(lo, hi) for lo, hi in limits]
         base = Pose.from_xy_yaw(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-3, 3))
