@@ -507,6 +507,18 @@ class GeometricBackend:
         attached = self._stage(world, robot, base)
         return self._clear(robot, attached)
 
+    def _reach_clear(self, world: World, robot: str, hand: str, base: Pose, hand_pose: Pose, *,
+                     objects: dict[str, Pose | None] | None = None,
+                     held: Iterable[Held] | None = None) -> Verdict:
+        """IK puts the hand at ``hand_pose`` from ``base``, and that configuration, in the
+        world as staged (``objects``, ``held``), collides with nothing: the common tail of
+        every hand-pose predicate."""
+        q, bad = self._ik_verdict(robot, hand, base, hand_pose)
+        if bad is not None:
+            return bad
+        attached = self._stage(world, robot, base, {hand: q}, objects=objects, held=held)
+        return self._clear(robot, attached)
+
     def graspable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                             base: Pose, hand_pose: Pose) -> Verdict:
         """The object fits the open gripper and lies between the fingers at
@@ -519,12 +531,8 @@ class GeometricBackend:
             return Verdict.fail(f"{obj} is {width:.3f} m wide across the fingers > opening {opening:.3f} m")
         if not self._between_fingers(body, obj_pose, hand_pose):
             return Verdict.fail(f"{obj} is not between the fingers at the hand pose")
-        q, bad = self._ik_verdict(robot, hand, base, hand_pose)
-        if bad is not None:
-            return bad
-        attached = self._stage(world, robot, base, {hand: q}, objects={obj: obj_pose},
-                               held=[h for h in world.held if h.obj != obj])
-        return self._clear(robot, attached)
+        return self._reach_clear(world, robot, hand, base, hand_pose, objects={obj: obj_pose},
+                                 held=[h for h in world.held if h.obj != obj])
 
     def pregraspable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                                base: Pose, grasp: Pose, hand_pose: Pose) -> Verdict:
@@ -534,12 +542,8 @@ class GeometricBackend:
         rel = self._backed_off(grasp, hand_pose, "grasp")
         if not rel:
             return rel
-        q, bad = self._ik_verdict(robot, hand, base, hand_pose)
-        if bad is not None:
-            return bad
-        attached = self._stage(world, robot, base, {hand: q}, objects={obj: obj_pose},
-                               held=[h for h in world.held if h.obj != obj])
-        return self._clear(robot, attached)
+        return self._reach_clear(world, robot, hand, base, hand_pose, objects={obj: obj_pose},
+                                 held=[h for h in world.held if h.obj != obj])
 
     def postgraspable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                                 base: Pose, grasp: Pose, hand_pose: Pose) -> Verdict:
@@ -549,13 +553,9 @@ class GeometricBackend:
         rel = self._lifted(grasp, hand_pose, "grasp")
         if not rel:
             return rel
-        q, bad = self._ik_verdict(robot, hand, base, hand_pose)
-        if bad is not None:
-            return bad
         taken = Held(hand, obj, obj_pose.inverse() * grasp)
         held = [h for h in world.held if h.obj != obj and h.hand != hand] + [taken]
-        attached = self._stage(world, robot, base, {hand: q}, held=held)
-        return self._clear(robot, attached)
+        return self._reach_clear(world, robot, hand, base, hand_pose, held=held)
 
     def placeable_object_pose(self, world: World, *, obj: str, plane: str, obj_pose: Pose) -> Verdict:
         """``obj`` at ``obj_pose`` rests upright on ``plane``'s top inside its edges and
@@ -609,11 +609,7 @@ class GeometricBackend:
         if off > tol or ang > tol:
             return Verdict.fail(f"the grasp held puts {obj} {off:.3f} m / {math.degrees(ang):.1f}° "
                                 f"away from the placement at this hand pose")
-        q, bad = self._ik_verdict(robot, hand, base, hand_pose)
-        if bad is not None:
-            return bad
-        attached = self._stage(world, robot, base, {hand: q})
-        return self._clear(robot, attached)
+        return self._reach_clear(world, robot, hand, base, hand_pose)
 
     def lowerable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                             base: Pose, place: Pose, hand_pose: Pose) -> Verdict:
@@ -626,11 +622,7 @@ class GeometricBackend:
         h, bad = self._held(world, hand, obj)
         if bad is not None:
             return bad
-        q, bad = self._ik_verdict(robot, hand, base, hand_pose)
-        if bad is not None:
-            return bad
-        attached = self._stage(world, robot, base, {hand: q})
-        return self._clear(robot, attached)
+        return self._reach_clear(world, robot, hand, base, hand_pose)
 
     def retractable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                               base: Pose, place: Pose, hand_pose: Pose) -> Verdict:
@@ -640,12 +632,8 @@ class GeometricBackend:
         rel = self._backed_off(place, hand_pose, "place")
         if not rel:
             return rel
-        q, bad = self._ik_verdict(robot, hand, base, hand_pose)
-        if bad is not None:
-            return bad
         held = [h for h in world.held if h.obj != obj]
-        attached = self._stage(world, robot, base, {hand: q}, objects={obj: obj_pose}, held=held)
-        return self._clear(robot, attached)
+        return self._reach_clear(world, robot, hand, base, hand_pose, objects={obj: obj_pose}, held=held)
 
     # -- path constraints -----------------------------------------------------------------
     def _scene_bounds(self) -> tuple[float, float, float, float]:
