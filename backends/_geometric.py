@@ -313,7 +313,6 @@ class GeometricBackend:
         self._set_base(robot, base)
         rng = random.Random(planning.stable_seed(self.seed, "ik", key))
         restarts = self.options.ik_restarts
-        limits = self.sim.arm_limits(robot, hand)
         found = None
         # The restarts are run here, one descent per simulator call, so that a solution
         # whose arm hits its own body or base (useless whatever the world) counts as a
