@@ -21,7 +21,6 @@ hand, joint or link to fix.
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 import xml.etree.ElementTree as ET
