@@ -28,7 +28,7 @@ import sys
 import threading
 import time
 from collections import Counter
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 
 __all__ = ["register", "Cell", "Config", "RunSpec", "CONFIGS", "FIGURES", "SKELETONS", "DOMAINS",
            "OBSTACLES", "METRICS", "select_cells", "dedup_configs", "build_plan", "aggregate",
@@ -93,7 +93,7 @@ RATIO_METRICS = ("path_checks", "seconds")
 #: empty and a cluttered scene.
 QUICK = {"skeletons": ("P1",), "domains": ("D1",), "obstacles": ("O1", "O3"), "seeds": (0, 1), "timeout": 20.0}
 DEFAULT_SEEDS = (0, 1, 2)
-DEFAULT_TIMEOUT = 30.0
+DEFAULT_TIMEOUT = 60.0
 #: Seconds a worker may take beyond the search timeout (interpreter start, imports, scene
 #: and robot loading) before it is killed and counted as timed out.
 GRACE = 60.0
@@ -770,6 +770,7 @@ def _bench(args) -> int:
     if jobs < 1:
         raise _BadInput(f"bad --jobs {args.jobs}: expected at least 1")
     if args.plots:
+        # Checked now, not after half an hour of runs.
         try:
             import matplotlib  # noqa: F401
         except ModuleNotFoundError:

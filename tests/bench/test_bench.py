@@ -357,3 +357,17 @@ def test_load_of_a_bad_file_exits_2(tmp_path, capsys):
     bad.write_text("{not json")
     assert main(["bench", "--load", str(bad)]) == 2
     assert "--load" in capsys.readouterr().err
+
+
+def test_a_run_is_a_function_of_its_seed():
+    # Two fresh worker processes on the same spec make the same search. P1 on the empty
+    # scene: every path query there succeeds, so no planner time limit can flip one.
+    import threading
+
+    (cell,) = bench.select_cells(("P1",), ("D1",), ("O1",))
+    configs, _ = bench.dedup_configs((9,))
+    spec = bench.RunSpec(cell, configs[0], 1)
+    a, b = (bench.run_one(spec, "pybullet", 60.0, set(), threading.Lock()) for _ in range(2))
+    assert a["status"] == b["status"] == "feasible", (a.get("error"), b.get("error"))
+    keys = ("path_checks", "pose_checks", "nodes", "backtracks", "cache_hits")
+    assert {k: a["stats"][k] for k in keys} == {k: b["stats"][k] for k in keys}
