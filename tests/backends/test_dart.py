@@ -18,6 +18,7 @@ from skelcsp.geometry import Pose  # noqa: E402
 from skelcsp.plugins.robots import mobile_panda  # noqa: E402
 from skelcsp.schemas.scene import Scene  # noqa: E402
 from tests.backends.contract import BackendContract  # noqa: E402
+from .simulator_checks import self_collisions_are_reported_and_allowed_pairs_never  # noqa: E402
 
 
 class TestDartContract(BackendContract):
@@ -243,21 +244,7 @@ def test_table_legs_collide(sim):
 
 
 def test_self_collision_reported_allowed_pairs_never(sim, desc):
-    sim.set_base(ROBOT, Pose.from_xy_yaw(-0.5, -1.0, 0.0))
-    rng = random.Random(5)
-    limits = sim.arm_limits(ROBOT, HAND)
-    allowed = {frozenset((f"{ROBOT}/{a}", f"{ROBOT}/{b}")) for a, b in desc.allowed_collisions}
-    self_pairs = 0
-    for _ in range(300):
-        sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
-        for a, b in sim.collisions([ROBOT]):
-            assert a < b
-            if a.startswith(f"{ROBOT}/") and b.startswith(f"{ROBOT}/"):
-                self_pairs += 1
-                assert frozenset((a, b)) not in allowed
-                # Adjacent links are filtered, through shapeless links too (link7-hand).
-                assert frozenset((a, b)) != frozenset((f"{ROBOT}/panda_link6", f"{ROBOT}/panda_link7"))
-    assert self_pairs > 10
+    self_collisions_are_reported_and_allowed_pairs_never(sim, desc, ROBOT, HAND, (-0.5, -1.0), 300)
 
 
 def test_margin_is_a_distance(sim):

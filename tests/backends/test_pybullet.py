@@ -16,6 +16,7 @@ from skelcsp.geometry import Pose
 from skelcsp.plugins import load_robot
 
 from .contract import BackendContract, contract_scene
+from .simulator_checks import self_collisions_are_reported_and_allowed_pairs_never  # noqa: E402
 
 ROBOT, HAND = "r1", "gripper"
 
@@ -137,20 +138,7 @@ def test_margin_is_a_distance_and_resting_objects_touch_nothing(sim):
 
 
 def test_self_collisions_reported_allowed_pairs_never(sim, desc):
-    sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
-    rng = random.Random(5)
-    limits = sim.arm_limits(ROBOT, HAND)
-    allowed = {frozenset((f"{ROBOT}/{a}", f"{ROBOT}/{b}")) for a, b in desc.allowed_collisions}
-    seen = 0
-    for _ in range(200):
-        sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
-        for a, b in sim.collisions([ROBOT]):
-            assert a < b
-            if a.startswith(f"{ROBOT}/") and b.startswith(f"{ROBOT}/"):
-                seen += 1
-                assert frozenset((a, b)) not in allowed
-                assert frozenset((a, b)) != frozenset((f"{ROBOT}/panda_link6", f"{ROBOT}/panda_link7"))
-    assert seen > 10
+    self_collisions_are_reported_and_allowed_pairs_never(sim, desc, ROBOT, HAND, (-3.0, -3.0), 200)
 
 
 def test_parked_object_touches_nothing(sim):
