@@ -120,7 +120,7 @@ def compile_skeleton(skeleton: str | Path | Skeleton | None = None, *, scene: st
 def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOptions()) -> Result:
     """Solve a compiled skeleton on a backend instance."""
     problem, cache = compiled.problem(backend, options)
-    solver = problem._solver
+    solver = problem.getSolver()
     start = time.perf_counter()
     solution = problem.getSolution()
     report = solver.report

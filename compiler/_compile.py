@@ -146,7 +146,8 @@ class _Builder:
                 self.state |= {Atom("hasHand", (rname, hand)), Atom("handAt", (hand, href)),
                                Atom("empty", (hand,))}
         for oname, body in self.scene.objects.items():
-            pose = Pose.from_xy_yaw(*self.scene.body_center(oname)[:2], body.yaw, z=self.scene.body_center(oname)[2])
+            x, y, z = self.scene.body_center(oname)
+            pose = Pose.from_xy_yaw(x, y, body.yaw, z=z)
             ref = self._const(self.scene.object_pose_ref(oname), "object_pose", pose)
             self.state.add(Atom("objectAt", (oname, ref)))
 
