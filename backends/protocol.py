@@ -15,7 +15,7 @@ Arguments
 * ``world`` -- a :class:`World`: where every movable object is and what each hand holds at
   the moment of the check. Effects of earlier actions are already applied.
 * task-level arguments (``robot``, ``hand``, ``obj``, ``plane``) are scene names.
-* pose arguments are :class:`~skelcsp.geometry.Pose` in the world frame, except a hand
+* pose arguments are :class:`~skelcsp.schemas.geometry.Pose` in the world frame, except a hand
   pose may be :data:`TUCK`: the hand's tuck configuration (the initial hand pose ``Hinit``,
   which travels with the base).
 
@@ -44,7 +44,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 
 __all__ = ["Backend", "Verdict", "World", "Held", "TUCK"]
 

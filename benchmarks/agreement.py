@@ -56,7 +56,7 @@ from example import run_once  # noqa: E402  (benchmarks/example.py)
 from skelcsp.compiler import PoseCandidate, compile_skeleton  # noqa: E402
 from skelcsp.compiler._constraints import PredicateConstraint, resolve  # noqa: E402
 from skelcsp.backends.protocol import Verdict  # noqa: E402
-from skelcsp.geometry import Pose  # noqa: E402
+from skelcsp.schemas.geometry import Pose  # noqa: E402
 from skelcsp.plugins import load_backend  # noqa: E402
 from skelcsp.schemas.load import builtin  # noqa: E402
 

@@ -9,8 +9,8 @@ The compiler never imports a simulator: :func:`check` takes any backend instance
 """
 
 from skelcsp.compiler._check import CompiledProblem, Result, check, compile_skeleton, load_robots, verify
-from skelcsp.compiler._sampling import PoseCandidate
+from skelcsp.compiler._sampling import PoseCandidate, placement_grid
 from skelcsp.compiler._solver import PRESETS, SolverOptions, options_from
 
 __all__ = ["compile_skeleton", "check", "CompiledProblem", "Result", "PoseCandidate",
-           "SolverOptions", "PRESETS", "options_from", "load_robots", "verify"]
+           "SolverOptions", "PRESETS", "options_from", "load_robots", "verify", "placement_grid"]

@@ -13,7 +13,7 @@ import constraint
 from skelcsp.compiler._compile import CSPModel, build_model
 from skelcsp.compiler._constraints import PredicateCache, PredicateConstraint, resolve
 from skelcsp.compiler._solver import FeasibilitySolver, SolverOptions
-from skelcsp.errors import InputError, PluginError, did_you_mean
+from skelcsp.schemas.errors import InputError, PluginError, did_you_mean
 from skelcsp.schemas.load import LoadedDomain, builtin, load_domain, load_scene
 from skelcsp.schemas.scene import Scene
 from skelcsp.schemas.skeleton import Skeleton, load_skeleton

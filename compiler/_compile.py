@@ -13,8 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from skelcsp.backends.protocol import TUCK
-from skelcsp.errors import InputError, Problem, did_you_mean
-from skelcsp.geometry import Pose
+from skelcsp.schemas.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.geometry import Pose
 from skelcsp.compiler._sampling import PoseCandidate, sample
 from skelcsp.schemas.domain import POSE_TYPES, Atom
 from skelcsp.schemas.load import LoadedDomain

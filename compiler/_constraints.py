@@ -16,7 +16,7 @@ from constraint import Constraint
 
 from skelcsp.backends.protocol import Held, Verdict, World
 from skelcsp.compiler._compile import ConstraintSpec, CSPModel
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 
 __all__ = ["PredicateCache", "PredicateConstraint", "resolve"]
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.scene import Body, Grid, HandRing, Plane, Ring
 
 __all__ = ["PoseCandidate", "sample"]

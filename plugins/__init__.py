@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
 
-from skelcsp.errors import PluginError, did_you_mean
+from skelcsp.schemas.errors import PluginError, did_you_mean
 
 __all__ = ["PluginInfo", "available", "load_backend", "load_robot"]
 

@@ -7,7 +7,7 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-from skelcsp.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.errors import InputError, Problem, did_you_mean
 from skelcsp.schemas._yaml import Located, load_yaml
 
 M = TypeVar("M", bound=BaseModel)

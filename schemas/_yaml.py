@@ -15,7 +15,7 @@ import re
 
 import yaml
 
-from skelcsp.errors import InputError, Problem
+from skelcsp.schemas.errors import InputError, Problem
 
 Loc = tuple[Any, ...]
 

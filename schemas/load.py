@@ -10,13 +10,14 @@ from __future__ import annotations
 from importlib.resources import files
 from pathlib import Path
 
-from skelcsp.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.errors import InputError, Problem, did_you_mean
 from skelcsp.schemas._validate import validate
 from skelcsp.schemas._yaml import Located, load_yaml
 from skelcsp.schemas.domain import POSE_TYPES, Catalogue, Domain, parse_atom
 from skelcsp.schemas.scene import Scene
 
-__all__ = ["load_catalogue", "load_domain", "load_scene", "builtin", "LoadedDomain"]
+__all__ = ["load_catalogue", "load_domain", "load_scene", "builtin", "LoadedDomain",
+           "load_yaml", "Located", "validate"]
 
 
 def builtin(name: str) -> Path:

@@ -21,7 +21,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 
 __all__ = ["RobotDescription", "HandDescription", "UrdfSource", "BaseDescription", "ToolFrame"]
 

@@ -12,7 +12,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from skelcsp.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.errors import InputError, Problem, did_you_mean
 from skelcsp.schemas._yaml import load_yaml, read_text
 
 __all__ = ["Step", "Skeleton", "load_skeleton", "parse_plan_text"]

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 
 
 def test_q_and_minus_q_are_one_pose():

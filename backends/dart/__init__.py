@@ -1,4 +1,4 @@
-"""The DART backend: :class:`~skelcsp.backends._geometric.GeometricBackend` on dartpy
+"""The DART backend: :class:`~skelcsp.backends.geometric.GeometricBackend` on dartpy
 (:class:`DartSimulator`): FCL collision checking, DART's own inverse kinematics.
 
 Nothing here imports pybullet: the Panda's URDF of ``pybullet_data`` is located with
@@ -6,7 +6,7 @@ Nothing here imports pybullet: the Panda's URDF of ``pybullet_data`` is located 
 extra (``pip install 'skelcsp[dart]'``).
 """
 
-from skelcsp.backends._geometric import GeometricBackend
+from skelcsp.backends.geometric import GeometricBackend
 from skelcsp.backends.dart._sim import DartSimulator
 
 __all__ = ["DartBackend", "DartSimulator"]

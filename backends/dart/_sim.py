@@ -1,4 +1,4 @@
-"""The simulator primitives (:mod:`skelcsp.backends._simulator`) on DART (dartpy).
+"""The simulator primitives (:mod:`skelcsp.backends.simulator`) on DART (dartpy).
 
 Every body of the scene is a DART skeleton that exists only for kinematics and collision
 checking: no :class:`dartpy.simulation.World` is stepped, so there is none at all.
@@ -40,9 +40,9 @@ from typing import Iterator, Sequence
 import dartpy as dart
 import numpy as np
 
-from skelcsp.errors import did_you_mean
-from skelcsp.geometry import Pose
-from skelcsp.plugins.robots._files import allowed_pairs, missing_meshes, resolve_urdf
+from skelcsp.schemas.errors import did_you_mean
+from skelcsp.schemas.geometry import Pose
+from skelcsp.backends.robot_files import allowed_pairs, missing_meshes, resolve_urdf
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
@@ -211,7 +211,7 @@ class _Proxies:
 
 
 class DartSimulator:
-    """The :class:`~skelcsp.backends._simulator.Simulator` primitives on dartpy.
+    """The :class:`~skelcsp.backends.simulator.Simulator` primitives on dartpy.
 
     ``ik_iterations`` bounds the gradient steps of each IK solve (the number of
     restarts is a :meth:`solve_ik` argument).

@@ -1,11 +1,11 @@
-"""The PyBullet backend: :class:`~skelcsp.backends._geometric.GeometricBackend` on a
+"""The PyBullet backend: :class:`~skelcsp.backends.geometric.GeometricBackend` on a
 DIRECT-mode PyBullet client (:class:`PyBulletSimulator`).
 
 Importing this package imports pybullet with its import-time banner silenced, so
 ``skelcsp check --json`` keeps stdout clean.
 """
 
-from skelcsp.backends._geometric import GeometricBackend
+from skelcsp.backends.geometric import GeometricBackend
 from skelcsp.backends.pybullet._sim import PyBulletSimulator
 
 __all__ = ["PyBulletBackend", "PyBulletSimulator"]

@@ -1,4 +1,4 @@
-"""PyBullet implementation of the simulator primitives (:mod:`skelcsp.backends._simulator`).
+"""PyBullet implementation of the simulator primitives (:mod:`skelcsp.backends.simulator`).
 
 One :class:`PyBulletSimulator` owns one DIRECT-mode physics client; every call passes its
 ``physicsClientId``, so several simulators coexist in one process and nothing relies on
@@ -22,9 +22,9 @@ from typing import Sequence
 
 import numpy as np
 
-from skelcsp.errors import did_you_mean
-from skelcsp.geometry import Pose
-from skelcsp.plugins.robots._files import allowed_pairs, missing_meshes, resolve_urdf
+from skelcsp.schemas.errors import did_you_mean
+from skelcsp.schemas.geometry import Pose
+from skelcsp.backends.robot_files import allowed_pairs, missing_meshes, resolve_urdf
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 

@@ -8,8 +8,8 @@ read so that a missing install says how to fix it.
 
 from importlib.resources import files
 
-from skelcsp.errors import PluginError
-from skelcsp.plugins.robots._files import package_installed
+from skelcsp.schemas.errors import PluginError
+from skelcsp.backends.robot_files import package_installed
 from skelcsp.schemas.robot import RobotDescription
 
 __all__ = ["mobile_panda", "pr2", "tiago", "describe"]

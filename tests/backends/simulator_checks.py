@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import random
 
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 
 
 def self_collisions_are_reported_and_allowed_pairs_never(sim, desc, robot: str, hand: str,

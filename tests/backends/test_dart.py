@@ -14,10 +14,10 @@ import pytest
 pytest.importorskip("dartpy", reason="dartpy is not installed (pip install 'skelcsp[dart]')")
 
 from skelcsp.backends.dart._sim import DartSimulator, resolve_urdf  # noqa: E402
-from skelcsp.geometry import Pose  # noqa: E402
+from skelcsp.schemas.geometry import Pose  # noqa: E402
 from skelcsp.plugins.robots import mobile_panda  # noqa: E402
 from skelcsp.schemas.scene import Scene  # noqa: E402
-from tests.backends.contract import BackendContract  # noqa: E402
+from skelcsp.plugins.testing import BackendContract  # noqa: E402
 from .simulator_checks import self_collisions_are_reported_and_allowed_pairs_never  # noqa: E402
 
 

@@ -10,12 +10,12 @@ import textwrap
 
 import pytest
 
-from skelcsp.backends import _planning as planning
+from skelcsp.backends import _motion as planning
 from skelcsp.backends.pybullet import PyBulletBackend, PyBulletSimulator
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 from skelcsp.plugins import load_robot
 
-from .contract import BackendContract, contract_scene
+from skelcsp.plugins.testing import BackendContract, contract_scene
 from .simulator_checks import self_collisions_are_reported_and_allowed_pairs_never  # noqa: E402
 
 ROBOT, HAND = "r1", "gripper"
@@ -48,7 +48,7 @@ def test_import_keeps_stdout_and_stderr_clean():
 
 def test_planning_leaves_no_nanobind_leak_and_no_ompl_chatter():
     code = textwrap.dedent("""
-        from skelcsp.backends import _planning as p
+        from skelcsp.backends import _motion as p
         r = p.plan_joints(lambda q: not (abs(q[0]) < 0.2 and q[1] < 0.5), (-1.0, 0.0), (1.0, 0.0),
                           [(-2.0, 2.0), (-2.0, 2.0)], timeout=1.0)
         print(r.found)
@@ -203,7 +203,7 @@ def test_se2_yaw_is_wrapped_and_pi_is_accepted():
 
 
 def test_stable_seed_is_a_digest_not_hash():
-    code = "from skelcsp.backends._planning import stable_seed; print(stable_seed('a', 1, (2.0,)))"
+    code = "from skelcsp.backends._motion import stable_seed; print(stable_seed('a', 1, (2.0,)))"
     outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout for _ in range(2)}
     assert len(outs) == 1 and outs.pop().strip() == str(planning.stable_seed("a", 1, (2.0,)))
 
@@ -213,7 +213,7 @@ def test_a_moved_object_leaves_no_stale_contact():
     # 0.4 m away and reported it as a -0.455 m penetration (found by benchmarks/agreement.py).
     from skelcsp.backends.pybullet._sim import PyBulletSimulator
     from skelcsp.compiler import compile_skeleton
-    from skelcsp.geometry import Pose
+    from skelcsp.schemas.geometry import Pose
     from skelcsp.schemas.load import builtin
 
     compiled = compile_skeleton(scene=builtin("examples/table2-O2.yaml"))

@@ -18,10 +18,10 @@ import sys
 import numpy as np
 import pytest
 
-from skelcsp.errors import PluginError
-from skelcsp.geometry import Pose
+from skelcsp.schemas.errors import PluginError
+from skelcsp.schemas.geometry import Pose
 from skelcsp.plugins import load_robot
-from skelcsp.plugins.robots._files import allowed_pairs, package_installed
+from skelcsp.backends.robot_files import allowed_pairs, package_installed
 from skelcsp.schemas.load import builtin
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
@@ -90,7 +90,7 @@ def test_a_mesh_that_did_not_load_is_an_error_not_an_empty_link(kind, tmp_path):
 
 
 def test_robot_check_reports_a_missing_mesh(tmp_path):
-    from skelcsp._robot_check import check_robot
+    from skelcsp.robot_check import check_robot
 
     (tmp_path / "stub.urdf").write_text(MISSING_MESH_URDF)
     (tmp_path / "stub.yaml").write_text(MISSING_MESH_ROBOT)
@@ -128,8 +128,8 @@ def test_pr2_srdf_pairs_are_read(pr2):
 
 def _urdf_pose(desc, link: str, values: dict[str, float]) -> Pose:
     """``link``'s pose relative to the URDF root, from the URDF's joint origins."""
-    from skelcsp._robot_check import _joint_motion, _origin, _parse_urdf
-    from skelcsp.plugins.robots._files import resolve_urdf
+    from skelcsp.robot_check.check import _joint_motion, _origin, _parse_urdf
+    from skelcsp.backends.robot_files import resolve_urdf
 
     urdf = _parse_urdf(resolve_urdf(desc.urdf)[0])
     m = np.eye(4)
@@ -281,7 +281,7 @@ def _edited_pr2(tmp_path, old: str, new: str):
 
 @needs_erd
 def test_robot_check_passes_the_pr2():
-    from skelcsp._robot_check import check_robot
+    from skelcsp.robot_check import check_robot
 
     lines = []
     report = check_robot("pr2", "all", out=lines.append)
@@ -305,7 +305,7 @@ def test_robot_check_names_a_misspelt_joint_and_the_closest_one(tmp_path):
 
 @needs_erd
 def test_robot_check_says_when_the_approach_is_not_z(tmp_path):
-    from skelcsp._robot_check import check_robot
+    from skelcsp.robot_check import check_robot
 
     path = _edited_pr2(tmp_path, "    tool_frame: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 1.5707963267948966, 0.0]}\n", "")
     report = check_robot(str(path))
@@ -315,7 +315,7 @@ def test_robot_check_says_when_the_approach_is_not_z(tmp_path):
 
 @needs_erd
 def test_robot_check_flags_a_tuck_outside_the_limits_and_an_arm_joint_off_the_chain(tmp_path):
-    from skelcsp._robot_check import check_robot
+    from skelcsp.robot_check import check_robot
 
     path = _edited_pr2(tmp_path, "tuck: [-0.16, 1.375,", "tuck: [-3.0, 1.375,")
     text = path.read_text().replace("r_shoulder_pan_joint, r_shoulder_lift_joint",

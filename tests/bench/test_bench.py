@@ -11,8 +11,8 @@ import math
 
 import pytest
 
-from skelcsp import _bench as bench
-from skelcsp._scenegen import (HAND_CLEARANCE, PLACEMENT_GAP, Zone, _base_scene, footprint_radius,
+from skelcsp.evaluation import bench
+from skelcsp.evaluation.scenegen import (HAND_CLEARANCE, PLACEMENT_GAP, Zone, _base_scene, footprint_radius,
                                generate_scene, keep_clear_zones)
 from skelcsp.cli import main
 

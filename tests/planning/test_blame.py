@@ -6,8 +6,8 @@ import pytest
 from skelcsp.backends.protocol import Verdict
 from skelcsp.compiler import check, compile_skeleton, load_robots, options_from
 from skelcsp.schemas.load import builtin, load_scene
-from skelcsp._pddl_loop import MemoBackend, SkeletonBuilder, blame
-from skelcsp._pddl_mapping import load_mapping
+from skelcsp.tamp.loop import MemoBackend, SkeletonBuilder, blame
+from skelcsp.tamp.mapping import load_mapping
 from tests.compiler.fake_backend import FakeBackend
 
 MAPPING = load_mapping(builtin("pddl/pick-place.mapping.yaml"))
@@ -94,8 +94,8 @@ def test_the_memo_answers_prefix_checks_from_the_full_check():
     ([], ("no-base-near", ("robot", "table03"))),
 ])
 def test_the_most_rejecting_predicate_picks_the_rule(predicates, fact):
-    from skelcsp._pddl_loop import Blame, learn
-    from skelcsp._pddl_planner import PlanOutcome
+    from skelcsp.tamp.loop import Blame, learn
+    from skelcsp.tamp.planner import PlanOutcome
 
     class Known:
         def has_fact(self, predicate, args):
@@ -107,8 +107,8 @@ def test_the_most_rejecting_predicate_picks_the_rule(predicates, fact):
 
 
 def test_nothing_new_to_learn_says_so():
-    from skelcsp._pddl_loop import Blame, learn
-    from skelcsp._pddl_planner import PlanOutcome
+    from skelcsp.tamp.loop import Blame, learn
+    from skelcsp.tamp.planner import PlanOutcome
 
     class KnowsAll:
         def has_fact(self, predicate, args):

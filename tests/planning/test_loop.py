@@ -11,7 +11,7 @@ pytest.importorskip("pybullet")
 
 from skelcsp.cli import main  # noqa: E402
 from skelcsp.schemas.load import builtin  # noqa: E402
-from skelcsp._plan import plan_and_check  # noqa: E402
+from skelcsp.tamp import plan_and_check  # noqa: E402
 
 PDDL = builtin("pddl")
 DOMAIN = PDDL / "pick-place.pddl"

@@ -7,11 +7,11 @@ import pytest
 
 from skelcsp.cli import main
 from skelcsp.compiler import compile_skeleton, load_robots
-from skelcsp.errors import InputError
+from skelcsp.schemas.errors import InputError
 from skelcsp.schemas.load import builtin, load_scene
 from skelcsp.schemas.skeleton import load_skeleton
-from skelcsp._pddl_loop import SkeletonBuilder, skeleton_text
-from skelcsp._pddl_mapping import default_mapping_path, load_mapping
+from skelcsp.tamp.loop import SkeletonBuilder, skeleton_text
+from skelcsp.tamp.mapping import default_mapping_path, load_mapping
 
 PDDL = builtin("pddl")
 MAPPING = PDDL / "pick-place.mapping.yaml"

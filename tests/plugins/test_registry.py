@@ -6,7 +6,7 @@ from importlib import metadata
 
 import pytest
 
-from skelcsp.errors import PluginError
+from skelcsp.schemas.errors import PluginError
 from skelcsp.plugins import available, load_backend, load_robot
 
 

@@ -9,12 +9,12 @@ import sys
 import numpy as np
 import pytest
 
-from skelcsp._render import keyframes, load_result, render_domain, render_frames, render_result, render_scene
-from skelcsp._render import _poses
-from skelcsp.backends.pybullet._render import Canvas, Camera, write_png
+from skelcsp.pictures.render import keyframes, load_result, render_domain, render_frames, render_result, render_scene
+from skelcsp.pictures.render import _poses
+from skelcsp.backends.pybullet.studio import Canvas, Camera, write_png
 from skelcsp.cli import main
 from skelcsp.compiler import check, compile_skeleton, options_from
-from skelcsp.errors import SkelcspError
+from skelcsp.schemas.errors import SkelcspError
 from skelcsp.plugins import load_backend
 from skelcsp.schemas.load import builtin
 

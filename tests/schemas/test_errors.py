@@ -5,7 +5,7 @@ import textwrap
 import pytest
 
 from skelcsp.compiler import compile_skeleton
-from skelcsp.errors import InputError
+from skelcsp.schemas.errors import InputError
 from skelcsp.schemas.load import builtin, load_domain, load_scene
 from skelcsp.schemas.skeleton import load_skeleton
 

@@ -28,7 +28,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from skelcsp.backends.pybullet._sim import PyBulletSimulator
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
 

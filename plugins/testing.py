@@ -13,7 +13,7 @@ cannot show. Hand poses follow the samplers' convention (z approach, horizontal;
 closing, horizontal; x up), so the poses asked are the ones the compiler asks.
 
 The optional helpers ``arm_ik`` and ``hand_pose_at`` (offered by every
-:class:`~skelcsp.backends._geometric.GeometricBackend`) are used where a test needs the
+:class:`~skelcsp.backends.geometric.GeometricBackend`) are used where a test needs the
 configuration behind a verdict; a backend without them skips those checks only.
 """
 
@@ -28,7 +28,7 @@ import textwrap
 import pytest
 
 from skelcsp.backends import TUCK, Backend, Held, Verdict, World
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 from skelcsp.plugins import load_backend, load_robot
 from skelcsp.schemas.scene import Scene
 
@@ -351,8 +351,7 @@ class BackendContract:
     def test_same_seed_same_answers_in_another_process(self, scene):
         code = textwrap.dedent(f"""
             import json, sys
-            sys.path.insert(0, {str(__import__('pathlib').Path(__file__).parent)!r})
-            from contract import BackendContract, make_backend, contract_scene
+            from skelcsp.plugins.testing import BackendContract, make_backend, contract_scene
             scene = contract_scene()
             b = make_backend({self.backend_name!r}, seed=3)
             out = []

@@ -1,4 +1,4 @@
-"""``skelcsp robot-check NAME``: validate a robot plugin the way its developer fixes it.
+"""Validate a robot plugin the way its developer fixes it (``skelcsp robot-check NAME``).
 
 NAME is a registered robot plugin (``skelcsp robots``) or a robot description YAML file,
 so a description can be checked before its entry point exists. Two stages:
@@ -14,24 +14,20 @@ so a description can be checked before its entry point exists. Two stages:
    reaches grasp poses in front of the base (a grid of horizontal side grasps, the
    orientation the samplers use), with the hand's reach summarised per height.
 
-Exit code 0 when nothing is wrong, 2 otherwise. Every problem is one line naming the
-hand, joint or link to fix.
+Every problem is one line naming the hand, joint or link to fix.
 """
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from skelcsp.errors import InputError, PluginError, did_you_mean
+from skelcsp.schemas.errors import InputError, PluginError, did_you_mean
 
-__all__ = ["register", "run", "check_robot", "Report"]
-
-EXIT_OK, EXIT_PROBLEMS = 0, 2
+__all__ = ["check_robot", "Report"]
 
 # IK targets: side grasps (approach +x of the base, thumb/x axis up) on a grid in front
 # of the base, at the heights tabletop manipulation uses.
@@ -54,32 +50,6 @@ class Report:
 
     def note(self, text: str) -> None:
         self.notes.append(text)
-
-
-def register(subparsers) -> None:
-    """Add the ``robot-check`` command to the ``skelcsp`` parser."""
-    p = subparsers.add_parser(
-        "robot-check", help="validate a robot plugin: URDF, hands, joints, tuck, IK reach",
-        description="Check a robot plugin (a name from `skelcsp robots`) or a robot description "
-        "YAML file: the URDF loads in each backend, hands and joints exist, the tuck pose is "
-        "collision-free, IK reaches grasp poses in front of the base. Exit 0 when all is well, "
-        "2 when something needs fixing.")
-    p.add_argument("name", help="robot plugin name, or a robot description YAML file")
-    p.add_argument("--backend", default="all",
-                   help="pybullet, dart, another installed backend, or all installed (default: all)")
-    p.set_defaults(run=run)
-
-
-def run(args: argparse.Namespace) -> int:
-    report = check_robot(args.name, args.backend, out=print)
-    if report.problems:
-        print(f"\n{len(report.problems)} problem{'s' if len(report.problems) != 1 else ''} "
-              f"with robot {report.robot!r}:")
-        for text in report.problems:
-            print(f"  - {text}")
-        return EXIT_PROBLEMS
-    print(f"\nrobot {report.robot!r}: no problems")
-    return EXIT_OK
 
 
 # -- loading the description ------------------------------------------------------------
@@ -146,7 +116,7 @@ def _origin(element) -> "np.ndarray":
 def _joint_motion(joint, value: float) -> "np.ndarray":
     import numpy as np
 
-    from skelcsp.geometry import Pose
+    from skelcsp.schemas.geometry import Pose
 
     m = np.eye(4)
     kind = joint.get("type")
@@ -187,7 +157,7 @@ def _parse_urdf(path: Path) -> _Urdf:
 
 
 def _check_description(desc, report: Report, out) -> _Urdf | None:
-    from skelcsp.plugins.robots._files import allowed_pairs, missing_meshes, resolve_urdf
+    from skelcsp.backends.robot_files import allowed_pairs, missing_meshes, resolve_urdf
 
     try:
         path, dirs = resolve_urdf(desc.urdf, desc.source)
@@ -318,7 +288,7 @@ def _backends(choice: str, report: Report) -> list[str]:
 def _side_grasp(x: float, y: float, z: float):
     """The hand at (x, y, z) approaching along +x, its x axis up, fingers closing along
     y (the samplers' side grasp of an object on the far side)."""
-    from skelcsp.geometry import Pose
+    from skelcsp.schemas.geometry import Pose
 
     return Pose.from_matrix([[0.0, 0.0, 1.0, x], [0.0, -1.0, 0.0, y], [1.0, 0.0, 0.0, z],
                              [0.0, 0.0, 0.0, 1.0]])
@@ -335,9 +305,9 @@ def _probe_scene(desc):
 
 
 def _check_backend(name: str, desc, report: Report, out, optional: bool = False) -> None:
-    from skelcsp.backends._geometric import GeometricBackend
+    from skelcsp.backends.geometric import GeometricBackend
     from skelcsp.backends.protocol import World
-    from skelcsp.geometry import Pose
+    from skelcsp.schemas.geometry import Pose
     from skelcsp.plugins import load_backend
 
     try:
@@ -382,7 +352,7 @@ def _check_backend(name: str, desc, report: Report, out, optional: bool = False)
 
 def _check_carry(name, backend, sim, desc, hname, width, report, out) -> None:
     from skelcsp.backends.protocol import World
-    from skelcsp.geometry import Pose
+    from skelcsp.schemas.geometry import Pose
 
     hand = desc.hands[hname]
     backend._stage(World(), "robot", Pose())
@@ -403,7 +373,7 @@ def _check_carry(name, backend, sim, desc, hname, width, report, out) -> None:
 
 
 def _check_reach(name, backend, desc, hname, report, out) -> None:
-    from skelcsp.geometry import Pose
+    from skelcsp.schemas.geometry import Pose
 
     front = desc.base.size[0] / 2
     xs = [round(front - 0.05 + 0.1 * i, 3) for i in range(_TARGET_DEPTHS)]
@@ -441,7 +411,7 @@ def _xyz(pose) -> str:
 def check_robot(name: str, backend: str = "all", out=lambda *_: None) -> Report:
     """Check robot plugin (or description file) ``name`` on ``backend`` (a name or
     ``all``); ``out`` receives the progress lines. Returns the :class:`Report`."""
-    from skelcsp.cli import _stdout_to_stderr
+    from skelcsp.backends.stdio import stdout_to_stderr
 
     report = Report(name)
     desc, origin = _load(name, report)
@@ -459,7 +429,7 @@ def check_robot(name: str, backend: str = "all", out=lambda *_: None) -> Report:
     for b in names:
         # Engines print from C (PyBullet's loader, OMPL): keep this command's own lines
         # readable on stdout.
-        with _stdout_to_stderr(True):
+        with stdout_to_stderr(True):
             lines: list[str] = []
             _check_backend(b, desc, report, lines.append, optional=backend == "all")
         for line in lines:

@@ -3,7 +3,7 @@ the key poses of a skeleton in order.
 
 The functions here decide *what* a picture shows -- which states, ghosts, markers and
 labels -- from a compiled skeleton and a check result (a :class:`~skelcsp.compiler.Result`
-or its saved ``to_dict()`` form); :mod:`skelcsp.backends.pybullet._render` draws them.
+or its saved ``to_dict()`` form); :mod:`skelcsp.backends.pybullet.studio` draws them.
 
 * :func:`render_scene` -- tables, objects, obstacles, robots at their initial poses.
 * :func:`render_result` -- the solution: the robot ghosted at each bound base pose with
@@ -23,14 +23,13 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from skelcsp.errors import InputError, Problem, SkelcspError, did_you_mean
+from skelcsp.schemas.errors import InputError, Problem, SkelcspError, did_you_mean
 
-__all__ = ["register", "render_scene", "render_result", "render_domain", "render_frames",
+__all__ = ["render_scene", "render_result", "render_domain", "render_frames",
            "RenderInfo", "Keyframe", "keyframes", "load_result"]
 
 DEFAULT_SIZE = (640, 480)
@@ -132,7 +131,7 @@ def _as_dict(result) -> dict:
 def _poses(compiled, result: dict) -> dict:
     """Pose reference -> world Pose (or TUCK): the scene's initial poses and the result's
     bindings, matched to the skeleton's variables case-insensitively."""
-    from skelcsp.geometry import Pose
+    from skelcsp.schemas.geometry import Pose
 
     model = compiled.model
     poses = dict(model.constants)
@@ -175,7 +174,7 @@ def _owner(compiled, hand: str) -> str | None:
 def _grasp(compiled, poses: dict, grasp_ref: str):
     """The hand's pose in the object's frame for a held object's grasp reference: its
     candidate is sampled relative to the object pose it was grasped at (the anchor)."""
-    from skelcsp.geometry import Pose
+    from skelcsp.schemas.geometry import Pose
 
     var = compiled.model.variables.get(grasp_ref)
     anchor = var.domain[0].anchor if var is not None and var.domain else None
@@ -305,7 +304,7 @@ def _contacts(frames: list[Keyframe]) -> list[int]:
 
 # -- drawing helpers -------------------------------------------------------------------------
 def _studio(compiled_or_scene, seed: int):
-    from skelcsp.backends.pybullet._render import Studio
+    from skelcsp.backends.pybullet.studio import Studio
 
     if hasattr(compiled_or_scene, "model"):
         return Studio(compiled_or_scene.scene, compiled_or_scene.model.robots, seed=seed)
@@ -316,7 +315,7 @@ def _studio(compiled_or_scene, seed: int):
 
 def _state(studio, frame: Keyframe, notes: list[str]):
     """The drawable state of a moment: arms by the checks' IK (tucked when none)."""
-    from skelcsp.backends.pybullet._render import State
+    from skelcsp.backends.pybullet.studio import State
 
     st = State(bases=dict(frame.bases), objects=dict(frame.objects), held=list(frame.held))
     for (r, hand), target in frame.hands.items():
@@ -339,7 +338,7 @@ def _scale(size) -> int:
 
 def _legend(studio, canvas, scene) -> None:
     """Name tags on every body (at its top) and on each robot."""
-    from skelcsp.backends.pybullet._render import PALETTE
+    from skelcsp.backends.pybullet.studio import PALETTE
 
     for name in list(scene.planes) + list(scene.obstacles) + list(scene.objects):
         uid = studio.uids[name]
@@ -381,7 +380,7 @@ def render_scene(scene, path, *, size=DEFAULT_SIZE, legend: bool = False, camera
     ``camera`` is ``(azimuth, elevation)`` in degrees (default ``(-70, 45)``); the camera
     is framed on everything drawn. ``legend`` names every body. Returns a RenderInfo.
     """
-    from skelcsp.backends.pybullet._render import Canvas
+    from skelcsp.backends.pybullet.studio import Canvas
     from skelcsp.schemas.load import load_scene
     from skelcsp.schemas.scene import Scene
 
@@ -415,7 +414,7 @@ def render_result(compiled, result, path, *, size=DEFAULT_SIZE, legend: bool = F
     """
     import numpy as np
 
-    from skelcsp.backends.pybullet._render import PALETTE, Canvas, State
+    from skelcsp.backends.pybullet.studio import PALETTE, Canvas, State
 
     t0 = time.perf_counter()
     size = _check_size(size)
@@ -555,8 +554,8 @@ def _base_height(compiled, ref: str) -> float:
 
 
 def _label_solution(studio, canvas, compiled, poses, base_colour, hand_base, frames) -> None:
-    from skelcsp.backends.pybullet._render import PALETTE
-    from skelcsp.geometry import Pose
+    from skelcsp.backends.pybullet.studio import PALETTE
+    from skelcsp.schemas.geometry import Pose
 
     model, scene = compiled.model, compiled.scene
     order = []
@@ -622,8 +621,8 @@ def render_domain(compiled, result, variable: str, path, *, size=DEFAULT_SIZE, l
     A candidate anchored on a variable the result left unbound has no pose: it is listed,
     not drawn.
     """
-    from skelcsp.backends.pybullet._render import PALETTE, Canvas
-    from skelcsp.geometry import Pose
+    from skelcsp.backends.pybullet.studio import PALETTE, Canvas
+    from skelcsp.schemas.geometry import Pose
 
     t0 = _t0 if _t0 is not None else time.perf_counter()
     size = _check_size(size)
@@ -718,8 +717,8 @@ def render_frames(compiled, result, folder, *, size=DEFAULT_SIZE, legend: bool =
     order, the robot solid, the pose reached labelled, the step as caption. Every frame
     has the same camera. Key poses only: planned paths are not drawn.
     """
-    from skelcsp.backends.pybullet._render import PALETTE, Canvas
-    from skelcsp.geometry import Pose
+    from skelcsp.backends.pybullet.studio import PALETTE, Canvas
+    from skelcsp.schemas.geometry import Pose
 
     t0 = time.perf_counter()
     size = _check_size(size)
@@ -773,7 +772,7 @@ def render_frames(compiled, result, folder, *, size=DEFAULT_SIZE, legend: bool =
 
 def write(canvas, path) -> Path:
     """Write a canvas as a PNG (atomically); SkelcspError when the file cannot be made."""
-    from skelcsp.backends.pybullet._render import write_png
+    from skelcsp.backends.pybullet.studio import write_png
 
     try:
         return write_png(path, canvas.rgb)
@@ -783,127 +782,3 @@ def write(canvas, path) -> Path:
 
 def _safe(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name)
-
-
-# -- the command -----------------------------------------------------------------------------
-def register(subparsers) -> None:
-    """Add the ``render`` command to the CLI's subparsers."""
-    from skelcsp.cli import _add_inputs
-
-    p = subparsers.add_parser(
-        "render", help="draw a scene, a solution, a domain (Figure 7) or key frames as PNG",
-        description="Draw a PNG with PyBullet's TinyRenderer (headless). Without a skeleton "
-        "or --result: the scene. With a SKELETON or --result: its solution. --domain-view "
-        "VAR: the candidates of one variable. --frames DIR: one picture per key pose.")
-    _add_inputs(p)
-    p.add_argument("--out", help="PNG to write (default: scene.png, result.png or domain-VAR.png)")
-    p.add_argument("--size", default="640x480", help="picture size WIDTHxHEIGHT (default: 640x480)")
-    p.add_argument("--legend", action="store_true", help="name every body in the picture")
-    p.add_argument("--result", help="a saved `skelcsp check --json` result to draw (not solved again)")
-    p.add_argument("--domain-view", metavar="VAR", help="draw the candidates of variable VAR, kept and "
-                   "removed, and list them numbered with the removal reasons")
-    p.add_argument("--frames", metavar="DIR", help="write one PNG per key pose, in skeleton order, to DIR")
-    p.add_argument("--camera", metavar="AZ,EL", help="view direction: azimuth and elevation in degrees "
-                   "(default: -70,45; 65 elevation for base-pose domains)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the check and of the IK the arms are "
-                   "drawn with: the one the result was checked with (default: 0)")
-    p.add_argument("--timeout", type=float, default=None, help="search time limit when solving, seconds")
-    p.set_defaults(run=_run)
-
-
-def _parse_size(text: str) -> tuple[int, int]:
-    try:
-        w, h = text.lower().split("x")
-        return _check_size((int(w), int(h)))
-    except ValueError:
-        raise SkelcspError(f"--size {text!r}: expected WIDTHxHEIGHT, e.g. 640x480") from None
-
-
-def _parse_camera(text: str | None):
-    if text is None:
-        return None
-    try:
-        az, el = (float(v) for v in text.split(","))
-    except ValueError:
-        raise SkelcspError(f"--camera {text!r}: expected AZIMUTH,ELEVATION in degrees, e.g. -70,45") from None
-    if not (-89.0 <= el <= 89.0) or not (math.isfinite(az)):
-        raise SkelcspError(f"--camera {text!r}: elevation must lie within -89..89 degrees")
-    return (az, el)
-
-
-def _solve(compiled, args) -> dict:
-    from skelcsp.compiler import check, options_from
-    from skelcsp.plugins import load_backend
-
-    backend = load_backend("pybullet")(compiled.scene, compiled.model.robots, seed=args.seed)
-    try:
-        result = check(compiled, backend, options_from("paper", seed=args.seed, timeout=args.timeout))
-    finally:
-        backend.close()
-    return result.to_dict(domains=True)
-
-
-def _run(args) -> int:
-    from skelcsp.compiler import compile_skeleton
-
-    size = _parse_size(args.size)
-    camera = _parse_camera(args.camera)
-    common = {"size": size, "legend": args.legend, "camera": camera}
-    wants_solution = args.result or args.domain_view or args.frames or args.skeleton
-    if not wants_solution:
-        out = args.out or "scene.png"
-        from skelcsp.schemas.load import load_scene
-
-        info = render_scene(load_scene(args.scene), out, **common)
-        _report(info)
-        return 0
-    compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
-    if args.result:
-        data = load_result(args.result)
-        try:
-            _poses(compiled, data)
-        except InputError as exc:
-            raise InputError([Problem(args.result, p.line, p.column, p.field, p.message, p.hint)
-                              for p in exc.problems]) from None
-    else:
-        data = None
-    if args.domain_view:
-        var = _variable(compiled, args.domain_view)
-        if data is None or not data.get("domains"):
-            if data is not None:
-                print(f"skelcsp: {args.result} holds no domains; solving afresh to get them", file=sys.stderr)
-            data = _solve(compiled, args)
-        info = render_domain(compiled, data, var, args.out or f"domain-{_safe(var)}.png", seed=args.seed, **common)
-        vtype = compiled.model.variables[var].type
-        print(f"domain of {var} ({vtype}), {len(info.rows)} candidates:")
-        for row in info.rows:
-            reason = f"  {row['reason']}" if row["reason"] else ""
-            drawn = "" if row["drawn"] else "  (not drawn)"
-            print(f"  {row['number']:>3}  {row['status']:<8} {row['candidate']}{reason}{drawn}")
-        _report(info)
-        return 0
-    if data is None:
-        data = _solve(compiled, args)
-    if args.frames:
-        info = render_frames(compiled, data, args.frames, seed=args.seed, **common)
-        for path, text in zip(info.paths, info.frames):
-            print(f"{path}  {text}")
-        _report(info, list_paths=False)
-        if args.out:
-            _report(render_result(compiled, data, args.out, seed=args.seed, **common))
-        return 0
-    info = render_result(compiled, data, args.out or "result.png", seed=args.seed, **common)
-    if data["status"] != "feasible":
-        print(f"verdict: {data['status'].upper()}: {data.get('reason') or ''}".rstrip())
-    _report(info)
-    return 0
-
-
-def _report(info: RenderInfo, list_paths: bool = True) -> None:
-    for note in info.notes:
-        print(f"skelcsp: note: {note}", file=sys.stderr)
-    if list_paths:
-        for path in info.paths:
-            print(f"wrote {path} ({info.size[0]}x{info.size[1]}, {info.seconds:.2f} s)")
-    else:
-        print(f"wrote {len(info.paths)} frames ({info.size[0]}x{info.size[1]}, {info.seconds:.2f} s)")

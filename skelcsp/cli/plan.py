@@ -1,4 +1,4 @@
-"""``skelcsp plan``: close the TAMP loop with Fast Downward (GitHub issue 6).
+"""``skelcsp plan``: close the TAMP loop with Fast Downward.
 
 Solve a PDDL task problem, turn the plan into a skeleton of the YAML domain, check its
 motion feasibility, and when it fails, add what failed to the task problem and plan
@@ -10,19 +10,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
-from skelcsp.errors import InputError, Problem
+from skelcsp.cli._common import EXIT_BY_STATUS, add_solver, print_result, solver_options
+from skelcsp.backends.stdio import stdout_to_stderr
+from skelcsp.schemas.errors import InputError, Problem
 
-__all__ = ["register", "run", "plan_and_check"]
-
-EXIT_FEASIBLE, EXIT_INFEASIBLE, EXIT_TIMEOUT = 0, 1, 3
+__all__ = ["register"]
 
 
 def register(subparsers) -> None:
     """Add the ``plan`` command to the ``skelcsp`` parser."""
-    from skelcsp.cli import _add_solver
-
     p = subparsers.add_parser(
         "plan", help="solve a PDDL task problem and check each plan until one is motion-feasible",
         description="Solve DOMAIN + PROBLEM with Fast Downward, check the plan's motion feasibility, "
@@ -41,23 +38,23 @@ def register(subparsers) -> None:
     p.add_argument("--planner-timeout", type=float, default=None, help="time limit per planner call, seconds")
     p.add_argument("--timeout", type=float, default=None, help="time limit per motion check, seconds")
     p.add_argument("--json", action="store_true", help="print the result as JSON only")
-    _add_solver(p)
+    add_solver(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the loop; exit 0 with a motion-feasible plan, 1 without, 3 on a timeout."""
-    from skelcsp._pddl_planner import require_planning
+    from skelcsp.tamp.planner import require_planning
 
     # Before any file is read: without the extra nothing else can be said.
     require_planning()
     if args.max_plans < 1:
         raise InputError([Problem("--max-plans", None, None, "", f"expected at least 1, got {args.max_plans}")])
-    from skelcsp.cli import _options, _stdout_to_stderr
+    from skelcsp.tamp import plan_and_check
 
-    with _stdout_to_stderr(args.json):
+    with stdout_to_stderr(args.json):
         loop = plan_and_check(args.domain, args.problem, scene=args.scene, mapping=args.mapping,
-                              backend=args.backend, seed=args.seed, options=_options(args),
+                              backend=args.backend, seed=args.seed, options=solver_options(args),
                               max_plans=args.max_plans, planner=args.planner,
                               planner_timeout=args.planner_timeout,
                               on_attempt=None if args.json else _print_attempt)
@@ -65,48 +62,7 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(loop.to_dict(), indent=2))
     else:
         _print_summary(loop, args.backend)
-    return {"feasible": EXIT_FEASIBLE, "infeasible": EXIT_INFEASIBLE, "timeout": EXIT_TIMEOUT}[loop.status]
-
-
-def plan_and_check(domain: str | Path, problem: str | Path, *, scene: str | Path | None = None,
-                   mapping: str | Path | None = None, backend: str = "pybullet", seed: int = 0,
-                   options=None, max_plans: int = 5, planner: str = "fast-downward-opt",
-                   planner_timeout: float | None = None, on_attempt=None):
-    """The whole loop from files: PDDL domain and problem, scene (default: the built-in
-    one), mapping (default: ``<domain>.mapping.yaml``). Returns a
-    :class:`~skelcsp._pddl_loop.LoopResult`; raises InputError on bad input and
-    PluginError without the ``planning`` extra or the backend."""
-    from skelcsp.compiler import load_robots, options_from
-    from skelcsp.plugins import load_backend
-    from skelcsp.schemas.load import load_scene
-    from skelcsp._pddl_loop import run_loop
-    from skelcsp._pddl_mapping import check_against_pddl, default_mapping_path, load_mapping
-    from skelcsp._pddl_planner import Task, require_planning
-
-    require_planning()
-    missing = [Problem(str(f), None, None, "", "file not found") for f in (domain, problem) if not Path(f).is_file()]
-    if missing:
-        raise InputError(missing)
-    mapping_path = Path(mapping) if mapping else default_mapping_path(domain)
-    if not mapping and not mapping_path.exists():
-        raise InputError([Problem(str(mapping_path), None, None, "", "no mapping file next to the PDDL domain",
-                                  "write one (see schemas/data/pddl/pick-place.mapping.yaml) or pass --mapping")])
-    loaded = load_mapping(mapping_path)
-    scene_model = load_scene(scene)
-    robots = load_robots(scene_model)
-    task = Task(domain, problem)
-    names = {"robot": {r.lower() for r in scene_model.robots}, "object": {o.lower() for o in scene_model.objects},
-             "plane": {p.lower() for p in scene_model.planes},
-             "hand": {h.lower() for d in robots.values() for h in d.hands}}
-    check_against_pddl(loaded, task, names)
-    instance = load_backend(backend)(scene_model, robots, seed=seed)
-    try:
-        return run_loop(task, loaded, scene_model, robots, instance,
-                        options if options is not None else options_from("paper", seed=seed),
-                        max_plans=max_plans, planner=planner, planner_timeout=planner_timeout,
-                        on_attempt=on_attempt)
-    finally:
-        instance.close()
+    return EXIT_BY_STATUS[loop.status]
 
 
 def _call(step_text: str) -> str:
@@ -159,8 +115,6 @@ def _why(attempt) -> str:
 
 
 def _print_summary(loop, backend: str) -> None:
-    from skelcsp.cli import _print_result
-
     print(f"{loop.status.upper()}: {loop.reason}")
     print(f"{loop.planner_calls} planner call{'s' if loop.planner_calls != 1 else ''}, "
           f"{len(loop.attempts)} plan{'s' if len(loop.attempts) != 1 else ''} checked, {loop.seconds:.2f} s in all")
@@ -169,7 +123,7 @@ def _print_summary(loop, backend: str) -> None:
     ok = loop.feasible
     if ok is not None and ok.result is not None:
         print()
-        _print_result(ok.result, backend)
+        print_result(ok.result, backend)
     elif loop.attempts:
         print("\nplans tried:")
         for a in loop.attempts:

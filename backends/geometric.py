@@ -1,7 +1,7 @@
 """The predicates of the catalogue (the paper's Table 13) on top of simulator primitives.
 
 :class:`GeometricBackend` implements every hook of :class:`skelcsp.backends.Backend` once,
-against the small :class:`skelcsp.backends._simulator.Simulator` surface; a simulator
+against the small :class:`skelcsp.backends.simulator.Simulator` surface; a simulator
 package subclasses it and names its simulator::
 
     class PyBulletBackend(GeometricBackend):
@@ -49,7 +49,7 @@ then from a fixed list of restart configurations drawn once from the backend see
 the simulator gets a per-query ``random.Random`` seeded from the backend seed and the
 query's digest for anything random of its own. IK results are memoized per (robot,
 hand, base, target), so pose and path checks share them. OMPL's randomness is
-process-wide; see :mod:`skelcsp.backends._planning` for what that implies and what is
+process-wide; see :mod:`skelcsp.backends._motion` for what that implies and what is
 done about it.
 """
 
@@ -63,10 +63,10 @@ from typing import Iterable
 
 import numpy as np
 
-from skelcsp.backends import _planning as planning
+from skelcsp.backends import _motion as planning
 from skelcsp.backends.protocol import TUCK, Held, Verdict, World
-from skelcsp.errors import did_you_mean
-from skelcsp.geometry import Pose
+from skelcsp.schemas.errors import did_you_mean
+from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 

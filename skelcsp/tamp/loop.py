@@ -1,6 +1,6 @@
 """The TAMP loop (paper, section 1 and Figure 1): plan, check, learn, plan again.
 
-1. Fast Downward solves the task problem (:class:`~skelcsp._pddl_planner.Task`).
+1. Fast Downward solves the task problem (:class:`~skelcsp.tamp.planner.Task`).
 2. :class:`SkeletonBuilder` turns the plan into a skeleton for the YAML domain: each PDDL
    action becomes its mapped action schema; task arguments come from the PDDL
    parameters; pose arguments are the pose the state holds now (``current``) or fresh
@@ -29,12 +29,12 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from skelcsp.compiler import Result, check, compile_skeleton
-from skelcsp.errors import InputError, Problem
+from skelcsp.schemas.errors import InputError, Problem
 from skelcsp.schemas.domain import Atom
 from skelcsp.schemas.scene import Scene
 from skelcsp.schemas.skeleton import Skeleton, Step
-from skelcsp._pddl_mapping import ANY_PREDICATE, LoadedMapping
-from skelcsp._pddl_planner import PlanOutcome, Task
+from skelcsp.tamp.mapping import ANY_PREDICATE, LoadedMapping
+from skelcsp.tamp.planner import PlanOutcome, Task
 
 __all__ = ["SkeletonBuilder", "skeleton_text", "MemoBackend", "Blame", "blame", "learn", "Attempt", "LoopResult",
            "run_loop"]

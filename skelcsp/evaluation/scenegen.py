@@ -143,7 +143,7 @@ def _placement_cells(scene: Scene, plane_name: str, body: Body, n: int, edge: st
     """The ``n`` placement-grid cells to keep free, in plane coordinates: in the grid row
     nearest ``edge``, as central as possible, pairwise at least PLACEMENT_GAP apart."""
     # The grid is the compiler's own sampler, so the kept cells are real candidates.
-    from skelcsp.compiler._sampling import placement_grid
+    from skelcsp.compiler import placement_grid
 
     plane = scene.planes[plane_name]
     cells = [_to_plane(plane, c.rel.xyz[0], c.rel.xyz[1])

@@ -1,13 +1,13 @@
 """``skelcsp bench``: the evaluation grid of section 5.2 (Tables 9-11, Figures 9-13).
 
 The grid is skeletons P1/P2 (Table 9) x domain sets D1/D2 (Table 10) x obstacle levels
-O1/O2/O3 (Table 11), each cell a scene from :mod:`skelcsp._scenegen`, run over several
+O1/O2/O3 (Table 11), each cell a scene from :mod:`skelcsp.evaluation.scenegen`, run over several
 seeds for every solver configuration that Figures 9-13 compare. A configuration that
 appears in several figures (the paper's own one appears in all five) runs once per cell
 and seed.
 
-Each run is its own ``python -m skelcsp._bench`` process, for two reasons: OMPL seeds its
-generator once per process (see ``skelcsp.backends._planning``), so only a fresh process
+Each run is its own ``python -m skelcsp.evaluation.bench`` process, for two reasons: OMPL seeds its
+generator once per process (see ``skelcsp.backends._motion``), so only a fresh process
 makes a run's paths depend on its seed alone; and a run stuck inside a C++ planner can be
 killed at its deadline without taking the bench down. The seed drives the scene's
 obstacles, the backend's IK restarts and planner, and random variable ordering.
@@ -30,17 +30,17 @@ import time
 from collections import Counter
 from dataclasses import dataclass
 
-__all__ = ["register", "Cell", "Config", "RunSpec", "CONFIGS", "FIGURES", "SKELETONS", "DOMAINS",
+__all__ = ["Cell", "Config", "RunSpec", "CONFIGS", "FIGURES", "SKELETONS", "DOMAINS",
            "OBSTACLES", "METRICS", "select_cells", "dedup_configs", "build_plan", "aggregate",
            "ratios", "cell_labels", "summary", "run_plan"]
 
-EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+
 
 #: Table 9: the skeletons, shipped with skelcsp.
 SKELETONS = {"P1": "examples/table2.yaml", "P2": "examples/p2.yaml"}
 #: Table 10: sampling presets.
 DOMAINS = ("D1", "D2")
-#: Table 11: obstacles on each table (same numbers as skelcsp._scenegen.OBSTACLE_LEVELS,
+#: Table 11: obstacles on each table (same numbers as skelcsp.evaluation.scenegen.OBSTACLE_LEVELS,
 #: repeated here so building the parser imports nothing heavy).
 OBSTACLES = {"O1": 0, "O2": 3, "O3": 6}
 
@@ -205,7 +205,7 @@ def run_one(spec: RunSpec, backend: str, timeout: float, procs: set, lock: threa
     started = time.perf_counter()
     if stop is not None and stop.is_set():
         return None
-    proc = subprocess.Popen([sys.executable, "-m", "skelcsp._bench"], stdin=subprocess.PIPE,
+    proc = subprocess.Popen([sys.executable, "-m", "skelcsp.evaluation.bench"], stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_worker_env())
     with lock:
         procs.add(proc)
@@ -311,7 +311,7 @@ def _worker_main() -> int:
     # pybullet prints its build time and OMPL logs on fd 1: keep the result line alone.
     os.dup2(2, 1)
     try:
-        from skelcsp._scenegen import generate_scene
+        from skelcsp.evaluation.scenegen import generate_scene
         from skelcsp.compiler import check, compile_skeleton, options_from
         from skelcsp.plugins import load_backend
         from skelcsp.schemas.load import builtin
@@ -715,176 +715,6 @@ def write_plots(report: dict, outdir: str) -> list[str]:
         plt.close(plot)
         written.append(path)
     return written
-
-
-# -- the command -----------------------------------------------------------------------
-class _BadInput(Exception):
-    pass
-
-
-def _choices(text: str | None, allowed, what: str, default) -> tuple:
-    if text is None:
-        return tuple(default)
-    items = [t.strip() for t in text.split(",") if t.strip()]
-    allowed = [str(a) for a in allowed]
-    bad = [t for t in items if t not in allowed]
-    if bad or not items:
-        from skelcsp.errors import did_you_mean
-
-        hint = did_you_mean(bad[0], allowed) if bad else f"expected some of {', '.join(allowed)}"
-        raise _BadInput(f"bad {what} {','.join(bad) or repr(text)}: {hint}")
-    return tuple(dict.fromkeys(items))
-
-
-def _seeds(text: str | None, default) -> tuple[int, ...]:
-    if text is None:
-        return tuple(default)
-    try:
-        seeds = tuple(dict.fromkeys(int(t) for t in text.split(",") if t.strip()))
-    except ValueError:
-        raise _BadInput(f"bad --seeds {text!r}: expected comma-separated integers such as 0,1,2") from None
-    if not seeds or any(s < 0 for s in seeds):
-        raise _BadInput(f"bad --seeds {text!r}: expected non-negative integers such as 0,1,2")
-    return seeds
-
-
-def _cmd_bench(args) -> int:
-    try:
-        return _bench(args)
-    except _BadInput as exc:
-        print(f"skelcsp bench: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-
-
-def _bench(args) -> int:
-    quick = args.quick
-    skeletons = _choices(args.skeletons, SKELETONS, "--skeletons", QUICK["skeletons"] if quick else SKELETONS)
-    domains = _choices(args.domains, DOMAINS, "--domains", QUICK["domains"] if quick else DOMAINS)
-    obstacles = _choices(args.obstacles, OBSTACLES, "--obstacles", QUICK["obstacles"] if quick else OBSTACLES)
-    figures = tuple(int(f) for f in _choices(args.figures, FIGURES, "--figures", FIGURES))
-    seeds = _seeds(args.seeds, QUICK["seeds"] if quick else DEFAULT_SEEDS)
-    timeout = args.timeout if args.timeout is not None else (QUICK["timeout"] if quick else DEFAULT_TIMEOUT)
-    if not (timeout > 0 and math.isfinite(timeout)):
-        raise _BadInput(f"bad --timeout {args.timeout!r}: expected a positive number of seconds")
-    jobs = args.jobs if args.jobs is not None else max(1, min(2, os.cpu_count() or 1))
-    if jobs < 1:
-        raise _BadInput(f"bad --jobs {args.jobs}: expected at least 1")
-    if args.plots:
-        # Checked now, not after half an hour of runs.
-        try:
-            import matplotlib  # noqa: F401
-        except ModuleNotFoundError:
-            print("skelcsp bench: --plots needs matplotlib: pip install 'skelcsp[plots]'", file=sys.stderr)
-            return EXIT_INPUT
-
-    if args.load:
-        try:
-            with open(args.load, encoding="utf-8") as fh:
-                saved = json.load(fh)
-            records = saved["runs"]
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise _BadInput(f"cannot read --load {args.load}: {exc}") from None
-        settings = saved.get("settings", {})
-        if args.figures is None and settings.get("figures"):
-            figures = tuple(f for f in settings["figures"] if f in FIGURES)
-        wall = saved.get("wall_seconds", 0.0)
-        present = {r["cell"] for r in records}
-        cells = [c for c in select_cells() if c.name in present]
-        configs, canonical = dedup_configs(figures)
-        have = {r["config"] for r in records}
-        configs = [c for c in configs if c.name in have]
-    else:
-        _check_backend(args.backend, args.json)
-        cells = select_cells(skeletons, domains, obstacles)
-        configs, canonical = dedup_configs(figures)
-        plan = build_plan(cells, configs, seeds)
-        if args.scenes:
-            _write_scenes(args.scenes, cells, seeds)
-        print(f"skelcsp bench: {len(plan)} runs ({len(cells)} cells x {len(configs)} configurations x "
-              f"{len(seeds)} seeds), {jobs} at a time, timeout {timeout:g} s", file=sys.stderr)
-        settings = {"backend": args.backend, "seeds": list(seeds), "timeout": timeout, "jobs": jobs,
-                    "quick": quick, "figures": list(figures)}
-        code_before = _code_state()
-        start = time.perf_counter()
-        try:
-            records = run_plan(plan, args.backend, timeout, jobs, Progress(len(plan)))
-        except KeyboardInterrupt:
-            print("\nskelcsp bench: interrupted", file=sys.stderr)
-            return 130
-        wall = time.perf_counter() - start
-    report = make_report(records, cells, configs, canonical, figures, settings, wall)
-    if args.load:   # the machine and code of the run, not of this re-rendering
-        report["machine"] = saved.get("machine", report["machine"])
-        report["code"] = saved.get("code", {})
-    elif code_before != report["code"]:
-        report["code"]["changed_during_run"] = True
-        report["code"]["at_start"] = code_before
-        print("skelcsp bench: warning: the solver or backend code changed while the bench ran "
-              f"({code_before.get('commit')} -> {report['code'].get('commit')}); its figures mix versions",
-              file=sys.stderr)
-    if args.save:
-        with open(args.save, "w", encoding="utf-8") as fh:
-            json.dump(report, fh, indent=1)
-    if args.json:
-        print(json.dumps(report, indent=1))
-    else:
-        print(render_table(report))
-    if args.plots:
-        for path in write_plots(report, args.plots):
-            print(f"wrote {path}", file=sys.stderr)
-    errors = sum(r["status"] == "error" for r in records)
-    if errors:
-        print(f"skelcsp bench: {errors} run(s) failed; see the report", file=sys.stderr)
-        return EXIT_FAILED
-    return EXIT_OK
-
-
-def _check_backend(name: str, quiet_stdout: bool) -> None:
-    """Fail fast (exit 2) on an unknown or uninstallable backend, before any run."""
-    from skelcsp.cli import _stdout_to_stderr
-    from skelcsp.plugins import load_backend
-
-    with _stdout_to_stderr(quiet_stdout):   # importing pybullet prints to fd 1
-        load_backend(name)                  # PluginError -> exit 2 in skelcsp.cli.main
-
-
-def _write_scenes(outdir: str, cells: list[Cell], seeds) -> None:
-    """Each generated scene as YAML, for ``skelcsp check --scene`` on one cell."""
-    import yaml
-
-    from skelcsp._scenegen import generate_scene
-
-    os.makedirs(outdir, exist_ok=True)
-    for d, o in sorted({(c.domain, c.obstacles) for c in cells}):
-        for seed in seeds:
-            scene = generate_scene(OBSTACLES[o], seed=seed, domain=d)
-            path = os.path.join(outdir, f"{d}-{o}-seed{seed}.yaml")
-            with open(path, "w", encoding="utf-8") as fh:
-                fh.write(f"# skelcsp bench scene: domain {d}, obstacle level {o}, seed {seed}\n")
-                yaml.safe_dump(scene.model_dump(mode="json", exclude_none=True), fh, sort_keys=False)
-
-
-def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "bench", help="run the evaluation grid of the paper (Tables 9-11, Figures 9-13)",
-        description="Run skeletons P1/P2 x domain sets D1/D2 x obstacle levels O1-O3 over seeds for every "
-        "solver configuration of Figures 9-13; print medians, spreads and speed-ups of the paper's method.")
-    p.add_argument("--quick", action="store_true",
-                   help="a small grid (P1, D1, O1 and O3, seeds 0,1, timeout 20 s): a few minutes")
-    p.add_argument("--skeletons", help="comma-separated subset of P1,P2")
-    p.add_argument("--domains", help="comma-separated subset of D1,D2")
-    p.add_argument("--obstacles", help="comma-separated subset of O1,O2,O3")
-    p.add_argument("--figures", help="comma-separated subset of 9,10,11,12,13 (default: all)")
-    p.add_argument("--seeds", help=f"comma-separated seeds (default: {','.join(map(str, DEFAULT_SEEDS))})")
-    p.add_argument("--timeout", type=float, help=f"search time limit per run, seconds (default {DEFAULT_TIMEOUT:g})")
-    p.add_argument("--backend", default="pybullet", help="geometry backend (default: pybullet)")
-    p.add_argument("--jobs", type=int, help="runs at a time (default: 2, or 1 on a single core)")
-    p.add_argument("--json", action="store_true", help="print the whole report as JSON only")
-    p.add_argument("--plots", metavar="DIR", help="write figure9.png ... figure13.png (needs matplotlib)")
-    p.add_argument("--save", metavar="FILE", help="also write the JSON report to FILE")
-    p.add_argument("--load", metavar="FILE", help="re-render a saved JSON report instead of running")
-    p.add_argument("--scenes", metavar="DIR", help="write the generated scenes as YAML to DIR")
-    p.set_defaults(run=_cmd_bench)
 
 
 if __name__ == "__main__":

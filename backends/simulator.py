@@ -1,7 +1,7 @@
 """Simulator primitives: the small surface a physics engine must offer.
 
 The built-in backends share one implementation of the predicates
-(:class:`skelcsp.backends._geometric.GeometricBackend`) written against this protocol;
+(:class:`skelcsp.backends.geometric.GeometricBackend`) written against this protocol;
 PyBullet and DART each provide a :class:`Simulator`. A third-party backend may do the
 same, or implement :class:`skelcsp.backends.protocol.Backend` directly.
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Protocol, Sequence
 
-from skelcsp.geometry import Pose
+from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
 

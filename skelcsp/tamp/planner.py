@@ -17,8 +17,8 @@ import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from skelcsp.errors import InputError, PluginError, Problem, SkelcspError, did_you_mean
-from skelcsp._pddl_mapping import PddlText
+from skelcsp.schemas.errors import InputError, PluginError, Problem, SkelcspError, did_you_mean
+from skelcsp.tamp.mapping import PddlText
 
 __all__ = ["Task", "PlanOutcome", "require_planning", "PLANNERS", "EXTRA_HINT"]
 

@@ -19,9 +19,9 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from skelcsp.errors import InputError, Problem, did_you_mean
-from skelcsp.schemas._validate import validate
-from skelcsp.schemas._yaml import Located, load_yaml
+from skelcsp.schemas.errors import InputError, Problem, did_you_mean
+
+from skelcsp.schemas.load import Located, load_yaml, validate
 from skelcsp.schemas.domain import POSE_TYPES, TASK_TYPES
 from skelcsp.schemas.load import LoadedDomain, load_domain
 
@@ -296,7 +296,7 @@ def _word(name: str) -> str:
 
 
 def check_against_pddl(mapping: LoadedMapping, task, scene_names: dict[str, set[str]]) -> None:
-    """Check the mapping against a parsed PDDL task (a :class:`skelcsp._pddl_planner.Task`).
+    """Check the mapping against a parsed PDDL task (a :class:`skelcsp.tamp.planner.Task`).
 
     Every PDDL action needs an entry and the same number of parameters; task arguments'
     PDDL types must map to the YAML parameter's type; learned facts must be PDDL

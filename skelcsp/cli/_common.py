@@ -1,0 +1,69 @@
+"""What several commands share: input and solver options, exit codes, the verdict printout."""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["EXIT_OK", "EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_TIMEOUT", "EXIT_BY_STATUS",
+           "add_inputs", "add_solver", "solver_options", "print_result"]
+
+#: 0 feasible (or success), 1 infeasible, 2 bad input, 3 timeout.
+EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_TIMEOUT = 0, 1, 2, 3
+EXIT_BY_STATUS = {"feasible": EXIT_OK, "infeasible": EXIT_INFEASIBLE, "timeout": EXIT_TIMEOUT}
+
+
+def add_inputs(p: argparse.ArgumentParser) -> None:
+    p.add_argument("skeleton", nargs="?", help="skeleton file: YAML or Fast Downward plan text "
+                   "(default: the built-in Table 2 example, schemas/data/examples/table2.yaml)")
+    p.add_argument("--scene", help="scene YAML (default: the built-in example scene)")
+    p.add_argument("--domain", help="domain YAML (default: the built-in pick-and-place domain)")
+
+
+def add_solver(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("solver")
+    from skelcsp.compiler import PRESETS
+
+    g.add_argument("--preset", default="paper", choices=list(PRESETS),
+                   help="solver configuration (default: paper)")
+    g.add_argument("--ordering", choices=["paper", "action", "mrv", "degree", "random"])
+    g.add_argument("--propagation", choices=["pose-fc", "fc", "ac", "none"])
+    g.add_argument("--no-preprocessing", action="store_true", help="skip node consistency")
+    g.add_argument("--no-constraint-ordering", action="store_true",
+                   help="check constraints in declaration order, not pose before path")
+
+
+def solver_options(args):
+    """The SolverOptions that the solver switches of ``args`` ask for."""
+    from skelcsp.compiler import options_from
+
+    overrides = {"seed": args.seed, "timeout": args.timeout}
+    if args.ordering:
+        overrides["ordering"] = args.ordering
+    if args.propagation:
+        overrides["propagation"] = args.propagation
+    if args.no_preprocessing:
+        overrides["preprocessing"] = False
+    if args.no_constraint_ordering:
+        overrides["constraint_ordering"] = False
+    return options_from(args.preset, **overrides)
+
+
+def print_result(result, backend: str) -> None:
+    """The human-readable verdict of ``skelcsp check``."""
+    print(f"verdict: {result.status.upper()}  (backend {backend})")
+    if result.bindings:
+        print()
+        print(f"  {'pose reference':<16} {'type':<12} {'x':>7} {'y':>7} {'z':>7}  {'quat (x y z w)':<30} candidate")
+        for name in result.order or result.bindings:
+            b = result.bindings[name]
+            x, y, z = b["xyz"]
+            quat = " ".join(f"{q:+.3f}" for q in b["quat"])
+            print(f"  {name:<16} {b['type']:<12} {x:7.3f} {y:7.3f} {z:7.3f}  {quat:<30} {b['candidate']}")
+    if result.reason:
+        print(f"\nreason: {result.reason}")
+        for line in result.details:
+            print(f"  {line}")
+    s = result.stats
+    print(f"\nstats: {s['pose_checks']} pose checks, {s['path_checks']} path checks "
+          f"({s['path_constraints']} path constraints), {s['cache_hits']} cache hits, "
+          f"{s['nodes']} nodes, {s['backtracks']} backtracks, {s['seconds']:.3f} s")
