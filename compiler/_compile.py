@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from skelcsp.backends.protocol import TUCK
-from skelcsp.schemas.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas.geometry import Pose
 from skelcsp.compiler._sampling import PoseCandidate, sample
 from skelcsp.schemas.domain import POSE_TYPES, Atom
@@ -115,7 +115,7 @@ class _Builder:
     def __init__(self, loaded, scene, skeleton, robots):
         self.loaded, self.scene, self.skeleton, self.robots = loaded, scene, skeleton, robots
         self.catalogue = loaded.catalogue.predicates
-        self.problems: list[Problem] = []
+        self.problems: list[Diagnostic] = []
         self.task_names: dict[str, _Names] = {t: _Names() for t in ("robot", "hand", "object", "plane")}
         for r in scene.robots:
             self.task_names["robot"].add(r)
@@ -349,7 +349,7 @@ class _Builder:
     def _initial_object_pose(self, obj: str) -> Pose:
         return self.constants[self.refs.get(self.scene.object_pose_ref(obj))]
 
-    def _unsupported(self, c: ConstraintSpec, message: str) -> Problem:
+    def _unsupported(self, c: ConstraintSpec, message: str) -> Diagnostic:
         return self.skeleton.steps[c.step].problem(f"step {c.step + 1}", f"{c.predicate}: {message}")
 
     # -- ordering -------------------------------------------------------------------------

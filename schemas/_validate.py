@@ -7,7 +7,7 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-from skelcsp.schemas.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas._yaml import Located, load_yaml
 
 M = TypeVar("M", bound=BaseModel)
@@ -49,7 +49,7 @@ def _owner(model: type[BaseModel], data: Any, loc: tuple) -> type[BaseModel] | N
 
 
 def problems_from(error: ValidationError, located: Located, model: type[BaseModel],
-                  prefix: tuple = ()) -> list[Problem]:
+                  prefix: tuple = ()) -> list[Diagnostic]:
     problems = []
     for err in error.errors(include_url=False):
         loc = prefix + tuple(p for p in err["loc"] if not (isinstance(p, str) and "[" in p))

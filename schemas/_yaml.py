@@ -15,7 +15,7 @@ import re
 
 import yaml
 
-from skelcsp.schemas.errors import InputError, Problem
+from skelcsp.schemas.errors import InputError, Diagnostic
 
 Loc = tuple[Any, ...]
 
@@ -37,10 +37,10 @@ class Located:
             loc = loc[:-1]
         return self.marks.get((), None)
 
-    def problem(self, loc: Loc, message: str, hint: str = "") -> Problem:
+    def problem(self, loc: Loc, message: str, hint: str = "") -> Diagnostic:
         line_col = self.where(loc)
         line, col = line_col if line_col else (None, None)
-        return Problem(self.file, line, col, _dotted(loc), message, hint)
+        return Diagnostic(self.file, line, col, _dotted(loc), message, hint)
 
 
 def _dotted(loc: Loc) -> str:
@@ -81,7 +81,7 @@ def _walk(node: yaml.Node, loc: Loc, marks: dict, loader: yaml.SafeLoader, file:
                 key = str(key)
             if key in out:
                 problems.append(
-                    Problem(file, key_node.start_mark.line + 1, key_node.start_mark.column + 1,
+                    Diagnostic(file, key_node.start_mark.line + 1, key_node.start_mark.column + 1,
                             _dotted(loc + (key,)), f"duplicate key {key!r}", "each key may appear once")
                 )
                 continue
@@ -100,9 +100,9 @@ def read_text(path: str | Path) -> str:
     try:
         return Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise InputError([Problem(str(path), None, None, "", "file not found")]) from None
+        raise InputError([Diagnostic(str(path), None, None, "", "file not found")]) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError([Problem(str(path), None, None, "", f"cannot read file: {exc}")]) from None
+        raise InputError([Diagnostic(str(path), None, None, "", f"cannot read file: {exc}")]) from None
 
 
 def load_yaml(path: str | Path, text: str | None = None) -> Located:
@@ -111,7 +111,7 @@ def load_yaml(path: str | Path, text: str | None = None) -> Located:
     if text is None:
         text = read_text(path)
     loader = _UniqueKeyLoader(text)
-    problems: list[Problem] = []
+    problems: list[Diagnostic] = []
     try:
         node = loader.get_single_node()
         if node is None:
@@ -121,9 +121,9 @@ def load_yaml(path: str | Path, text: str | None = None) -> Located:
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
-        raise InputError([Problem(file, line, col, "", f"YAML syntax error: {exc.problem or exc}")]) from None
+        raise InputError([Diagnostic(file, line, col, "", f"YAML syntax error: {exc.problem or exc}")]) from None
     except yaml.YAMLError as exc:
-        raise InputError([Problem(file, None, None, "", f"YAML error: {exc}")]) from None
+        raise InputError([Diagnostic(file, None, None, "", f"YAML error: {exc}")]) from None
     finally:
         loader.dispose()
     if problems:

@@ -1,6 +1,6 @@
 """Errors a user can cause, and how they are told.
 
-Every mistake in user input becomes a :class:`Problem` (file, line, column, field, what
+Every mistake in user input becomes a :class:`Diagnostic` (file, line, column, field, what
 was expected, and a suggestion). Problems of one file are collected and raised together
 as one :class:`InputError`; the CLI prints them and exits with code 2.
 """
@@ -11,7 +11,7 @@ import difflib
 from dataclasses import dataclass
 from typing import Iterable
 
-__all__ = ["SkelcspError", "InputError", "PluginError", "Problem", "did_you_mean"]
+__all__ = ["SkelcspError", "InputError", "PluginError", "Diagnostic", "did_you_mean"]
 
 
 class SkelcspError(Exception):
@@ -19,7 +19,7 @@ class SkelcspError(Exception):
 
 
 @dataclass(frozen=True)
-class Problem:
+class Diagnostic:
     """One thing wrong with one input file."""
 
     file: str
@@ -44,7 +44,7 @@ class Problem:
 class InputError(SkelcspError):
     """Bad user input: one or more problems, all reported together."""
 
-    def __init__(self, problems: Iterable[Problem]):
+    def __init__(self, problems: Iterable[Diagnostic]):
         self.problems = list(problems)
         super().__init__("\n".join(str(p) for p in self.problems))
 

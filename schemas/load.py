@@ -10,7 +10,7 @@ from __future__ import annotations
 from importlib.resources import files
 from pathlib import Path
 
-from skelcsp.schemas.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas._validate import validate
 from skelcsp.schemas._yaml import Located, load_yaml
 from skelcsp.schemas.domain import POSE_TYPES, Catalogue, Domain, parse_atom
@@ -87,9 +87,9 @@ def load_domain(path: str | Path | None = None) -> LoadedDomain:
     return loaded
 
 
-def _check_domain(loaded: LoadedDomain) -> list[Problem]:
+def _check_domain(loaded: LoadedDomain) -> list[Diagnostic]:
     """Predicates exist, arities and types agree, every variable is typed once and bound."""
-    problems: list[Problem] = []
+    problems: list[Diagnostic] = []
     preds = loaded.catalogue.predicates
     located = loaded.located
     for aname, action in loaded.domain.actions.items():

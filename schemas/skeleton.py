@@ -12,7 +12,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from skelcsp.schemas.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas._yaml import load_yaml, read_text
 
 __all__ = ["Step", "Skeleton", "load_skeleton", "parse_plan_text"]
@@ -31,8 +31,8 @@ class Step:
     def __str__(self) -> str:
         return f"({self.action} {' '.join(self.args)})"
 
-    def problem(self, field: str, message: str, hint: str = "") -> Problem:
-        return Problem(self.file, self.line, self.column, field, message, hint)
+    def problem(self, field: str, message: str, hint: str = "") -> Diagnostic:
+        return Diagnostic(self.file, self.line, self.column, field, message, hint)
 
 
 @dataclass(frozen=True)
@@ -54,14 +54,14 @@ def _parse_step(text: str, file: str, line: int | None, column: int | None, fiel
     else:
         m = _CALL.match(text)
         if not m:
-            raise InputError([Problem(file, line, column, field,
+            raise InputError([Diagnostic(file, line, column, field,
                                       f"cannot read action {text!r}",
                                       "write '(action arg ...)' or 'Action(arg, ...)'")])
         action = m.group(1)
         args = tuple(a.strip() for a in m.group(2).split(",")) if m.group(2).strip() else ()
     bad = [a for a in (action, *args) if not _NAME.match(a)]
     if bad:
-        raise InputError([Problem(file, line, column, field, f"bad name {bad[0]!r} in {text!r}")])
+        raise InputError([Diagnostic(file, line, column, field, f"bad name {bad[0]!r} in {text!r}")])
     return Step(action, args, file, line, column)
 
 
@@ -79,7 +79,7 @@ def parse_plan_text(text: str, file: str = "<plan>") -> Skeleton:
     if problems:
         raise InputError(problems)
     if not steps:
-        raise InputError([Problem(file, None, None, "", "the skeleton has no actions")])
+        raise InputError([Diagnostic(file, None, None, "", "the skeleton has no actions")])
     return Skeleton(tuple(steps), file)
 
 

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 
-from skelcsp.schemas.errors import InputError, Problem
+from skelcsp.schemas.errors import InputError, Diagnostic
 
 __all__ = ["register"]
 
@@ -37,7 +37,7 @@ def _kind_of(path: Path) -> str:
                           ("urdf", "robot"), ("hands", "robot")):
             if key in data:
                 return kind
-    raise InputError([Problem(
+    raise InputError([Diagnostic(
         str(path), 1, 1, "", "cannot tell what kind of file this is",
         "a domain has `actions`, a catalogue `predicates`, a scene `robots`, "
         "a skeleton is a list or has `skeleton`, a robot description has `urdf`")])
@@ -54,7 +54,7 @@ def _validate(args) -> int:
         try:
             kind = _kind_of(path) if path.exists() else "missing"
             if kind == "missing":
-                raise InputError([Problem(name, None, None, "", "file not found")])
+                raise InputError([Diagnostic(name, None, None, "", "file not found")])
             if kind == "domain":
                 load_domain(path)
             elif kind == "catalogue":

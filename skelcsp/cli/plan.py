@@ -13,7 +13,7 @@ import sys
 
 from skelcsp.cli._common import EXIT_BY_STATUS, add_solver, print_result, solver_options
 from skelcsp.backends.stdio import stdout_to_stderr
-from skelcsp.schemas.errors import InputError, Problem
+from skelcsp.schemas.errors import InputError, Diagnostic
 
 __all__ = ["register"]
 
@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     # Before any file is read: without the extra nothing else can be said.
     require_planning()
     if args.max_plans < 1:
-        raise InputError([Problem("--max-plans", None, None, "", f"expected at least 1, got {args.max_plans}")])
+        raise InputError([Diagnostic("--max-plans", None, None, "", f"expected at least 1, got {args.max_plans}")])
     from skelcsp.tamp import plan_and_check
 
     with stdout_to_stderr(args.json):

@@ -8,7 +8,7 @@ import sys
 from skelcsp.cli._common import add_inputs
 from skelcsp.pictures.render import (RenderInfo, _check_size, _poses, _safe, _variable, load_result,
                                      render_domain, render_frames, render_result, render_scene)
-from skelcsp.schemas.errors import InputError, Problem, SkelcspError
+from skelcsp.schemas.errors import InputError, Diagnostic, SkelcspError
 
 __all__ = ["register"]
 
@@ -88,7 +88,7 @@ def _run(args) -> int:
         try:
             _poses(compiled, data)
         except InputError as exc:
-            raise InputError([Problem(args.result, p.line, p.column, p.field, p.message, p.hint)
+            raise InputError([Diagnostic(args.result, p.line, p.column, p.field, p.message, p.hint)
                               for p in exc.problems]) from None
     else:
         data = None

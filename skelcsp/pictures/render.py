@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from skelcsp.schemas.errors import InputError, Problem, SkelcspError, did_you_mean
+from skelcsp.schemas.errors import InputError, Diagnostic, SkelcspError, did_you_mean
 
 __all__ = ["render_scene", "render_result", "render_domain", "render_frames",
            "RenderInfo", "Keyframe", "keyframes", "load_result"]
@@ -71,15 +71,15 @@ def load_result(path: str | Path) -> dict:
     path = Path(path)
     name = str(path)
     if not path.is_file():
-        raise InputError([Problem(name, None, None, "", "result file not found",
+        raise InputError([Diagnostic(name, None, None, "", "result file not found",
                                   "save one with `skelcsp check --json > result.json`")])
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
-        raise InputError([Problem(name, exc.lineno, exc.colno, "", f"not JSON: {exc.msg}",
+        raise InputError([Diagnostic(name, exc.lineno, exc.colno, "", f"not JSON: {exc.msg}",
                                   "give the output of `skelcsp check --json`")]) from None
     except UnicodeDecodeError:
-        raise InputError([Problem(name, None, None, "", "not a text file",
+        raise InputError([Diagnostic(name, None, None, "", "not a text file",
                                   "give the output of `skelcsp check --json`")]) from None
     return _checked_result(data, name)
 
@@ -87,25 +87,25 @@ def load_result(path: str | Path) -> dict:
 def _checked_result(data, name: str) -> dict:
     hint = "give the output of `skelcsp check --json`"
     if not isinstance(data, dict):
-        raise InputError([Problem(name, None, None, "", f"a result is a JSON object, not {type(data).__name__}", hint)])
+        raise InputError([Diagnostic(name, None, None, "", f"a result is a JSON object, not {type(data).__name__}", hint)])
     problems = []
     status = data.get("status")
     if status not in ("feasible", "infeasible", "timeout"):
-        problems.append(Problem(name, None, None, "status",
+        problems.append(Diagnostic(name, None, None, "status",
                                 f"expected feasible, infeasible or timeout, got {status!r}", hint))
     bindings = data.get("bindings", {})
     if not isinstance(bindings, dict):
-        problems.append(Problem(name, None, None, "bindings", "expected an object of pose references", hint))
+        problems.append(Diagnostic(name, None, None, "bindings", "expected an object of pose references", hint))
         bindings = {}
     for ref, b in bindings.items():
         if not _pose_ok(b):
-            problems.append(Problem(name, None, None, f"bindings.{ref}",
+            problems.append(Diagnostic(name, None, None, f"bindings.{ref}",
                                     "expected {\"xyz\": [x, y, z], \"quat\": [x, y, z, w], ...}", hint))
     domains = data.get("domains", {})
     if not isinstance(domains, dict) or not all(isinstance(v, list) for v in domains.values()):
-        problems.append(Problem(name, None, None, "domains", "expected variable -> list of candidates", hint))
+        problems.append(Diagnostic(name, None, None, "domains", "expected variable -> list of candidates", hint))
     if status == "feasible" and not bindings:
-        problems.append(Problem(name, None, None, "bindings", "a feasible result binds its pose references", hint))
+        problems.append(Diagnostic(name, None, None, "bindings", "a feasible result binds its pose references", hint))
     if problems:
         raise InputError(problems)
     return data
@@ -152,7 +152,7 @@ def _poses(compiled, result: dict) -> dict:
                 what.append(f"binds {', '.join(unknown)}, which the skeleton does not have")
             if missing:
                 what.append(f"leaves {', '.join(missing)} unbound")
-            raise InputError([Problem("<result>", None, None, "bindings",
+            raise InputError([Diagnostic("<result>", None, None, "bindings",
                                       "the result does not match the skeleton: it " + " and ".join(what),
                                       "give the skeleton and scene the result was checked with")])
     poses.update(bound)

@@ -29,7 +29,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from skelcsp.compiler import Result, check, compile_skeleton
-from skelcsp.schemas.errors import InputError, Problem
+from skelcsp.schemas.errors import InputError, Diagnostic
 from skelcsp.schemas.domain import Atom
 from skelcsp.schemas.scene import Scene
 from skelcsp.schemas.skeleton import Skeleton, Step
@@ -96,7 +96,7 @@ class SkeletonBuilder:
             where = f"step {i + 1}"
             ground = f"({pddl_name} {' '.join(args)})"
             if loaded is None:
-                problems.append(Problem(file, i + 1, None, where, f"PDDL action {pddl_name!r} has no entry in "
+                problems.append(Diagnostic(file, i + 1, None, where, f"PDDL action {pddl_name!r} has no entry in "
                                         f"the mapping {self.mapping.file}"))
                 continue
             schema = self.mapping.domain.domain.actions[loaded.schema]
@@ -110,7 +110,7 @@ class SkeletonBuilder:
             unbound = [y for y, s in loaded.sources.items() if s.kind == "current" and y not in binding]
             if unbound:
                 pres = [str(p.atom.ground(binding)) for p in schema.preconditions if set(unbound) & set(p.atom.args)]
-                problems.append(Problem(file, i + 1, None, where,
+                problems.append(Diagnostic(file, i + 1, None, where,
                                         f"{ground} as {loaded.schema}: no state fact says which pose is current "
                                         f"for {', '.join(unbound)} (needs {'; '.join(pres)})",
                                         "the PDDL domain allows a step the YAML domain's state does not"))

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from skelcsp.schemas.errors import InputError, Problem, did_you_mean
+from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 
 from skelcsp.schemas.load import Located, load_yaml, validate
 from skelcsp.schemas.domain import POSE_TYPES, TASK_TYPES
@@ -127,7 +127,7 @@ class LoadedMapping:
         self.actions = actions
         self.types = {k.lower(): v for k, v in mapping.types.items()}
 
-    def problem(self, loc: tuple, message: str, hint: str = "") -> Problem:
+    def problem(self, loc: tuple, message: str, hint: str = "") -> Diagnostic:
         return self.located.problem(loc, message, hint)
 
     def key_of(self, pddl_name: str) -> str:
@@ -148,7 +148,7 @@ def load_mapping(path: str | Path) -> LoadedMapping:
     """
     located = load_yaml(path)
     mapping = validate(Mapping, located)
-    problems: list[Problem] = []
+    problems: list[Diagnostic] = []
     domain_path = None
     if mapping.domain is not None:
         domain_path = Path(mapping.domain)
@@ -178,7 +178,7 @@ def load_mapping(path: str | Path) -> LoadedMapping:
 
 
 def _load_action(name: str, am: ActionMapping, domain: LoadedDomain, located: Located,
-                 problems: list[Problem]) -> LoadedAction | None:
+                 problems: list[Diagnostic]) -> LoadedAction | None:
     loc = ("actions", name)
     before = len(problems)
     schemas = domain.domain.actions
@@ -287,8 +287,8 @@ class PddlText:
         m = re.search(pattern, text[start:], re.IGNORECASE)
         return None if m is None else text.count("\n", 0, start + m.start()) + 1
 
-    def problem(self, line: int | None, field: str, message: str, hint: str = "") -> Problem:
-        return Problem(self.file, line, None, field, message, hint)
+    def problem(self, line: int | None, field: str, message: str, hint: str = "") -> Diagnostic:
+        return Diagnostic(self.file, line, None, field, message, hint)
 
 
 def _word(name: str) -> str:
@@ -303,7 +303,7 @@ def check_against_pddl(mapping: LoadedMapping, task, scene_names: dict[str, set[
     predicates the domain requires false somewhere; and PDDL objects of mapped types must
     be in the scene (``scene_names``: task type -> lowercased names). Raises InputError.
     """
-    problems: list[Problem] = []
+    problems: list[Diagnostic] = []
     dom = task.domain_text
     pddl_actions = task.actions()             # name -> [(param, type)]
     negated = task.negated_in_preconditions()

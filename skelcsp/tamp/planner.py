@@ -17,7 +17,7 @@ import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from skelcsp.schemas.errors import InputError, PluginError, Problem, SkelcspError, did_you_mean
+from skelcsp.schemas.errors import InputError, PluginError, Diagnostic, SkelcspError, did_you_mean
 from skelcsp.tamp.mapping import PddlText
 
 __all__ = ["Task", "PlanOutcome", "require_planning", "PLANNERS", "EXTRA_HINT"]
@@ -89,8 +89,8 @@ def _quiet_environment():
 _UP_WHERE = re.compile(r"line:?\s*(\d+),\s*col(?:umn)?:?\s*(\d+)", re.IGNORECASE)
 
 
-def _read_error(exc: Exception, text: PddlText, what: str) -> Problem:
-    """A unified-planning parse error as a Problem with the file's line."""
+def _read_error(exc: Exception, text: PddlText, what: str) -> Diagnostic:
+    """A unified-planning parse error as a Diagnostic with the file's line."""
     lineno = getattr(exc, "lineno", None)
     col = getattr(exc, "col", None)
     message = getattr(exc, "msg", None) or str(exc)
@@ -104,10 +104,10 @@ def _read_error(exc: Exception, text: PddlText, what: str) -> Problem:
         message = f"undeclared name {name!r}"
         lineno = text.line_of(rf"(?<![\w-]){re.escape(name)}(?![\w-])")
     message = " ".join(str(message).split())
-    # The location is in the Problem already; the reader repeats it in its text.
+    # The location is in the Diagnostic already; the reader repeats it in its text.
     message = re.sub(r"\.?\s*(?:found at|Error in expression from|From|Error from)\s+line:.*$", "", message,
                      flags=re.IGNORECASE).strip()
-    return Problem(text.file, lineno, col, what, f"cannot read the PDDL {what}: {message}")
+    return Diagnostic(text.file, lineno, col, what, f"cannot read the PDDL {what}: {message}")
 
 
 class Task:
@@ -233,6 +233,6 @@ def _read(path: str | Path) -> PddlText:
     try:
         return PddlText(file, Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise InputError([Problem(file, None, None, "", "file not found")]) from None
+        raise InputError([Diagnostic(file, None, None, "", "file not found")]) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError([Problem(file, None, None, "", f"cannot read file: {exc}")]) from None
+        raise InputError([Diagnostic(file, None, None, "", f"cannot read file: {exc}")]) from None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from skelcsp.schemas.errors import InputError, Problem
+from skelcsp.schemas.errors import InputError, Diagnostic
 
 __all__ = ["plan_and_check"]
 
@@ -25,12 +25,12 @@ def plan_and_check(domain: str | Path, problem: str | Path, *, scene: str | Path
     from skelcsp.tamp.planner import Task, require_planning
 
     require_planning()
-    missing = [Problem(str(f), None, None, "", "file not found") for f in (domain, problem) if not Path(f).is_file()]
+    missing = [Diagnostic(str(f), None, None, "", "file not found") for f in (domain, problem) if not Path(f).is_file()]
     if missing:
         raise InputError(missing)
     mapping_path = Path(mapping) if mapping else default_mapping_path(domain)
     if not mapping and not mapping_path.exists():
-        raise InputError([Problem(str(mapping_path), None, None, "", "no mapping file next to the PDDL domain",
+        raise InputError([Diagnostic(str(mapping_path), None, None, "", "no mapping file next to the PDDL domain",
                                   "write one (see schemas/data/pddl/pick-place.mapping.yaml) or pass --mapping")])
     loaded = load_mapping(mapping_path)
     scene_model = load_scene(scene)
