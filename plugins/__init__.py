@@ -18,13 +18,14 @@ A third-party distribution registers in its own ``pyproject.toml``::
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
 
 from skelcsp.schemas.errors import PluginError, did_you_mean
 
-__all__ = ["PluginInfo", "available", "load_backend", "load_robot"]
+__all__ = ["PluginInfo", "available", "load_backend", "load_robot", "open_backend"]
 
 BACKENDS = "skelcsp.backends"
 ROBOTS = "skelcsp.robots"
@@ -95,3 +96,20 @@ def load_robot(name: str):
     if not isinstance(desc, RobotDescription):
         raise PluginError(f"robot {name!r} returned {type(desc).__name__}, expected a RobotDescription")
     return desc
+
+
+@contextlib.contextmanager
+def open_backend(name: str, scene, robots: dict, *, seed: int = 0, quiet_stdout: bool = False):
+    """A backend instance of plugin ``name`` on ``scene``, closed on leaving the block.
+
+    ``quiet_stdout`` sends what the engine prints from C while it loads and works
+    (PyBullet's build time, OMPL's log) to stderr, for commands whose stdout is JSON.
+    """
+    from skelcsp.backends.stdio import stdout_to_stderr
+
+    with stdout_to_stderr(quiet_stdout):
+        backend = load_backend(name)(scene, robots, seed=seed)
+        try:
+            yield backend
+        finally:
+            backend.close()

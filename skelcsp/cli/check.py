@@ -43,17 +43,13 @@ def register(sub) -> None:
 
 def _check(args) -> int:
     from skelcsp.compiler import check, compile_skeleton
-    from skelcsp.plugins import load_backend
+    from skelcsp.plugins import open_backend
 
     options = solver_options(args)
     compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
     with stdout_to_stderr(args.json):
-        backend_cls = load_backend(args.backend)
-        backend = backend_cls(compiled.scene, compiled.model.robots, seed=args.seed)
-        try:
+        with open_backend(args.backend, compiled.scene, compiled.model.robots, seed=args.seed) as backend:
             result = check(compiled, backend, options)
-        finally:
-            backend.close()
         if args.png:
             from skelcsp.pictures.render import render_result
 
@@ -66,21 +62,20 @@ def _check(args) -> int:
 
 
 def _verify(args) -> int:
+    import contextlib
+
     from skelcsp.compiler import check, compile_skeleton, verify
-    from skelcsp.plugins import load_backend
+    from skelcsp.plugins import open_backend
 
     options = solver_options(args)
     compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
-    with stdout_to_stderr(args.json):
-        classes = {name: load_backend(name) for name in (args.backend, args.against)}
-        backends = {name: cls(compiled.scene, compiled.model.robots, seed=args.seed) for name, cls in classes.items()}
-        try:
-            result = check(compiled, backends[args.backend], options)
-            checked, disagreements = (verify(compiled, result.solution, backends)
-                                      if result.status == "feasible" else (0, []))
-        finally:
-            for b in backends.values():
-                b.close()
+    with stdout_to_stderr(args.json), contextlib.ExitStack() as stack:
+        backends = {name: stack.enter_context(open_backend(name, compiled.scene, compiled.model.robots,
+                                                           seed=args.seed))
+                    for name in dict.fromkeys((args.backend, args.against))}
+        result = check(compiled, backends[args.backend], options)
+        checked, disagreements = (verify(compiled, result.solution, backends)
+                                  if result.status == "feasible" else (0, []))
     out = {"status": result.status, "solved_on": args.backend, "checked_on": args.against,
            "constraints": checked, "disagreements": [d.__dict__ for d in disagreements]}
     if args.json:

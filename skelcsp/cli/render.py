@@ -58,13 +58,10 @@ def _parse_camera(text: str | None):
 
 def _solve(compiled, args) -> dict:
     from skelcsp.compiler import check, options_from
-    from skelcsp.plugins import load_backend
+    from skelcsp.plugins import open_backend
 
-    backend = load_backend("pybullet")(compiled.scene, compiled.model.robots, seed=args.seed)
-    try:
+    with open_backend("pybullet", compiled.scene, compiled.model.robots, seed=args.seed) as backend:
         result = check(compiled, backend, options_from("paper", seed=args.seed, timeout=args.timeout))
-    finally:
-        backend.close()
     return result.to_dict(domains=True)
 
 

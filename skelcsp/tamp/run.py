@@ -18,7 +18,7 @@ def plan_and_check(domain: str | Path, problem: str | Path, *, scene: str | Path
     :class:`~skelcsp.tamp.loop.LoopResult`; raises InputError on bad input and
     PluginError without the ``planning`` extra or the backend."""
     from skelcsp.compiler import load_robots, options_from
-    from skelcsp.plugins import load_backend
+    from skelcsp.plugins import open_backend
     from skelcsp.schemas.load import load_scene
     from skelcsp.tamp.loop import run_loop
     from skelcsp.tamp.mapping import check_against_pddl, default_mapping_path, load_mapping
@@ -40,11 +40,8 @@ def plan_and_check(domain: str | Path, problem: str | Path, *, scene: str | Path
              "plane": {p.lower() for p in scene_model.planes},
              "hand": {h.lower() for d in robots.values() for h in d.hands}}
     check_against_pddl(loaded, task, names)
-    instance = load_backend(backend)(scene_model, robots, seed=seed)
-    try:
+    with open_backend(backend, scene_model, robots, seed=seed) as instance:
         return run_loop(task, loaded, scene_model, robots, instance,
                         options if options is not None else options_from("paper", seed=seed),
                         max_plans=max_plans, planner=planner, planner_timeout=planner_timeout,
                         on_attempt=on_attempt)
-    finally:
-        instance.close()
