@@ -195,8 +195,7 @@ class _Builder:
             binding[pname] = value
         if not ok or self.broken:
             return
-        types = self.loaded.variable_types[aname]
-        if not self._match_state(step, field, schema, binding, types):
+        if not self._match_state(step, field, schema, binding):
             return
         for pre in schema.preconditions:
             spec = self.catalogue[pre.atom.predicate]
@@ -235,7 +234,7 @@ class _Builder:
             return None
         return name
 
-    def _match_state(self, step, field, schema, binding, types) -> bool:
+    def _match_state(self, step, field, schema, binding) -> bool:
         """Bind extra variables by matching state preconditions; report any that fail."""
         ok = True
         for pre in schema.preconditions:

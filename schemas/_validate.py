@@ -13,7 +13,7 @@ from skelcsp.schemas._yaml import Located, load_yaml
 M = TypeVar("M", bound=BaseModel)
 
 
-def _owner(model: type[BaseModel], data: Any, loc: tuple) -> type[BaseModel] | None:
+def _owner(model: type[BaseModel], loc: tuple) -> type[BaseModel] | None:
     """Walk ``loc`` through models and the dict/list annotations between them."""
     current: Any = model
     for part in loc:
@@ -55,7 +55,7 @@ def problems_from(error: ValidationError, located: Located, model: type[BaseMode
         loc = prefix + tuple(p for p in err["loc"] if not (isinstance(p, str) and "[" in p))
         kind = err["type"]
         if kind == "extra_forbidden":
-            owner = _owner(model, located.data, tuple(loc[len(prefix):-1]))
+            owner = _owner(model, tuple(loc[len(prefix):-1]))
             allowed = list(owner.model_fields) if owner else []
             allowed = [a for a in allowed if not (owner.model_fields[a].exclude)] if owner else []
             problems.append(located.problem(loc, f"unknown key {loc[-1]!r}", did_you_mean(loc[-1], allowed)))

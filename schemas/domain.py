@@ -19,8 +19,6 @@ __all__ = ["Atom", "parse_atom", "Catalogue", "PredicateSpec", "Sampler", "Domai
 TASK_TYPES = ("robot", "hand", "object", "plane")
 POSE_TYPES = ("base_pose", "hand_pose", "object_pose")
 ArgType = Literal["robot", "hand", "object", "plane", "base_pose", "hand_pose", "object_pose"]
-SAMPLERS = ("base_reach", "base_place", "grasp", "pregrasp", "postgrasp", "placement",
-            "place", "lower", "retract")
 
 
 class _Strict(BaseModel):

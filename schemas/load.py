@@ -35,11 +35,6 @@ class LoadedDomain:
         self.located = located
         self.catalogue_located = catalogue_located
         self.file = located.file
-        # variable -> type, per action, including extra variables bound by state facts
-        self.variable_types: dict[str, dict[str, str]] = {}
-
-    def action(self, name: str):
-        return self.domain.actions[name]
 
 
 def load_catalogue(path: str | Path) -> tuple[Catalogue, Located]:
@@ -150,7 +145,6 @@ def _check_domain(loaded: LoadedDomain) -> list[Diagnostic]:
                 if arg not in state_bound:
                     problems.append(located.problem(eloc, f"{arg!r} is not bound in this action",
                                                     did_you_mean(arg, state_bound)))
-        loaded.variable_types[aname] = types
     return problems
 
 
@@ -158,8 +152,7 @@ def load_scene(path: str | Path | None = None) -> Scene:
     """Load a scene file (default: the built-in example) and check its names."""
     path = Path(path) if path else builtin("examples/table2-scene.yaml")
     located = load_yaml(path)
-    scene = validate(Scene, located)
-    scene._source = located
+    scene = Scene.from_located(located)
     problems = []
     for group in ("objects", "obstacles"):
         for name, body in getattr(scene, group).items():

@@ -1,17 +1,20 @@
 """The scene file: robots, support planes, movable objects, obstacles, and sampling.
 
 Lengths are metres, angles radians, ``xy``/``xyz`` are world coordinates. A table is a
-*plane*: a box top at ``height`` with four legs, all collision geometry (the table in
-pybullet_data has collision only on its top, see NOTES). An object either stands ``on`` a
+*plane*: a box top at ``height`` with four legs, all collision geometry (a table model
+whose legs are visual only would let a base drive under it). An object either stands ``on`` a
 plane at ``xy`` (its z follows from the plane and its size) or is placed at ``xyz``.
 """
 
 from __future__ import annotations
 
-import math
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+
+from skelcsp.schemas._validate import validate
+from skelcsp.schemas._yaml import Located, _dotted
+from skelcsp.schemas.errors import Diagnostic
 
 __all__ = ["Scene", "RobotInScene", "HandInScene", "Plane", "Body", "Sampling", "SAMPLING_PRESETS"]
 
@@ -44,9 +47,6 @@ class Plane(_Strict):
     yaw: float = 0.0
     thickness: float = Field(0.04, gt=0)
     legs: bool = True
-
-    def top_center(self) -> tuple[float, float, float]:
-        return (self.center[0], self.center[1], self.height)
 
 
 class Body(_Strict):
@@ -160,8 +160,28 @@ class Scene(_Strict):
     objects: dict[str, Body] = Field(default_factory=dict, description="Movable objects")
     obstacles: dict[str, Body] = Field(default_factory=dict, description="Fixed obstacles")
     sampling: Sampling = Field(default_factory=Sampling)
-    # Where the scene was read from, for error messages with line numbers.
-    _source: object = PrivateAttr(None)
+    _source: Located | None = PrivateAttr(None)
+
+    @classmethod
+    def from_located(cls, located: Located) -> "Scene":
+        """Validate YAML read with line numbers (:func:`skelcsp.schemas.load.load_yaml`),
+        keeping it as :attr:`source`. Raises InputError with file:line."""
+        scene = validate(cls, located)
+        scene._source = located
+        return scene
+
+    @property
+    def source(self) -> Located | None:
+        """The YAML this scene was read from, with the line of every key; None for a scene
+        built in code. Copies (``model_copy``) keep it."""
+        return self._source
+
+    def diagnostic(self, loc: tuple, message: str, hint: str = "") -> Diagnostic:
+        """An input error about the scene at key path ``loc`` (``("robots", "r", "plugin")``):
+        with file and line when the scene was read from a file."""
+        if self._source is None:
+            return Diagnostic("<scene>", None, None, _dotted(loc), message, hint)
+        return self._source.problem(loc, message, hint)
 
     # -- derived geometry, shared by compiler and backends ----------------------------
     def body_center(self, name: str) -> tuple[float, float, float]:
@@ -175,10 +195,3 @@ class Scene(_Strict):
 
     def object_pose_ref(self, name: str) -> str:
         return self.objects[name].pose_ref or f"Oinit_{name}"
-
-    def names(self) -> set[str]:
-        return set(self.robots) | set(self.planes) | set(self.objects) | set(self.obstacles)
-
-
-def yaw_quat(yaw: float) -> tuple[float, float, float, float]:
-    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))

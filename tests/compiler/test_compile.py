@@ -22,7 +22,7 @@ def test_d1_gives_table10_sizes():
 def test_d2_doubles_every_row():
     scene = load_scene(builtin("examples/table2-scene.yaml"))
     d2 = scene.model_copy(update={"sampling": scene.sampling.model_copy(update={"preset": "D2"})})
-    d2._source = scene._source
+    assert d2.source is scene.source  # a copy keeps where the scene was read from
     compiled = compile_skeleton(builtin("examples/table2.yaml"), scene=d2)
     assert sizes(compiled) == {k: 2 * v for k, v in TABLE10_D1.items()}
 
