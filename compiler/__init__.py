@@ -8,9 +8,15 @@
 The compiler never imports a simulator: :func:`check` takes any backend instance.
 """
 
-from skelcsp.compiler._check import CompiledProblem, Result, check, compile_skeleton, load_robots, verify
+from skelcsp.compiler._check import check
+from skelcsp.compiler._memo import VerdictMemo
+from skelcsp.compiler._problem import CompiledProblem, compile_skeleton
+from skelcsp.compiler._result import Result
+from skelcsp.compiler._robots import load_robots
 from skelcsp.compiler._sampling import PoseCandidate, placement_grid
-from skelcsp.compiler._solver import PRESETS, SolverOptions, options_from
+from skelcsp.compiler._solver import ORDERINGS, PRESETS, PROPAGATIONS, SolverOptions, options_from
+from skelcsp.compiler._verify import Disagreement, verify
 
-__all__ = ["compile_skeleton", "check", "CompiledProblem", "Result", "PoseCandidate",
-           "SolverOptions", "PRESETS", "options_from", "load_robots", "verify", "placement_grid"]
+__all__ = ["compile_skeleton", "check", "verify", "CompiledProblem", "Result", "Disagreement",
+           "PoseCandidate", "placement_grid", "SolverOptions", "PRESETS", "ORDERINGS", "PROPAGATIONS",
+           "options_from", "load_robots", "VerdictMemo"]

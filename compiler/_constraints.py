@@ -2,23 +2,21 @@
 
 A :class:`PredicateConstraint` is a python-constraint ``Constraint``: the solver calls it
 with an assignment; once every variable of its scope is bound it resolves the candidates
-to world poses, builds the :class:`~skelcsp.backends.World` the check sees, and asks the
-backend hook through the :class:`PredicateCache`. The cache key is the hook, its resolved
-arguments and the world, so backtracking never repeats an IK or motion-planning query.
+to world poses, builds the :class:`~skelcsp.backends.protocol.World` the check sees, and
+asks the backend hook through a :class:`~skelcsp.compiler.VerdictMemo`, so backtracking
+never repeats an IK or motion-planning query.
 """
 
 from __future__ import annotations
-
-import time
-from collections import Counter
 
 from constraint import Constraint
 
 from skelcsp.backends.protocol import Held, Verdict, World
 from skelcsp.compiler._compile import ConstraintSpec, CSPModel
+from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.schemas.geometry import Pose
 
-__all__ = ["PredicateCache", "PredicateConstraint", "resolve"]
+__all__ = ["PredicateConstraint", "resolve"]
 
 
 def resolve(ref: str, assignment: dict, model: CSPModel):
@@ -31,40 +29,13 @@ def resolve(ref: str, assignment: dict, model: CSPModel):
     return resolve(cand.anchor, assignment, model) * cand.rel
 
 
-class PredicateCache:
-    """Memo of backend verdicts, with the counts the stats report."""
-
-    def __init__(self, backend):
-        self.backend = backend
-        self.verdicts: dict[tuple, Verdict] = {}
-        self.calls: Counter = Counter()     # kind -> backend calls
-        self.hits = 0
-        self.seconds: Counter = Counter()   # kind -> seconds inside the backend
-
-    def check(self, kind: str, hook: str, kwargs: dict, world: World) -> Verdict:
-        key = (hook, tuple(sorted(kwargs.items())), world)
-        found = self.verdicts.get(key)
-        if found is not None:
-            self.hits += 1
-            return found
-        start = time.perf_counter()
-        verdict = getattr(self.backend, hook)(world, **kwargs)
-        self.seconds[kind] += time.perf_counter() - start
-        self.calls[kind] += 1
-        if not isinstance(verdict, Verdict):
-            raise TypeError(f"backend {getattr(self.backend, 'name', self.backend)!r} hook {hook} "
-                            f"returned {type(verdict).__name__}, not a Verdict")
-        self.verdicts[key] = verdict
-        return verdict
-
-
 class PredicateConstraint(Constraint):
     """One precondition of one skeleton step, as a CSP constraint."""
 
-    def __init__(self, spec: ConstraintSpec, model: CSPModel, cache: PredicateCache):
+    def __init__(self, spec: ConstraintSpec, model: CSPModel, memo: VerdictMemo):
         self.spec = spec
         self.model = model
-        self.cache = cache
+        self.memo = memo
         self.kind = spec.kind
         self.name = spec.label
 
@@ -73,8 +44,8 @@ class PredicateConstraint(Constraint):
 
     def preProcess(self, variables, domains, constraints, vconstraints):
         # python-constraint's default removes values for good and drops unary
-        # constraints before the solver sees them (NOTES): node consistency is the
-        # solver's job, on its own copies, so a Problem can be solved twice.
+        # constraints before the solver sees them (docs/solver.md): node consistency is
+        # the solver's job, on its own copies, so a Problem can be solved twice.
         return
 
     def __call__(self, variables, domains, assignments, forwardcheck=False):
@@ -87,7 +58,7 @@ class PredicateConstraint(Constraint):
         kwargs = {}
         for name, (kind, value) in self.spec.args.items():
             kwargs[name] = resolve(value, assignment, self.model) if kind == "ref" else value
-        return self.cache.check(self.kind, self.spec.hook, kwargs, self.world(assignment))
+        return self.memo.ask(self.kind, self.spec.hook, kwargs, self.world(assignment))
 
     def world(self, assignment: dict) -> World:
         objects = tuple((obj, resolve(ref, assignment, self.model)) for obj, ref in self.spec.world.objects)

@@ -38,7 +38,8 @@ def _angles(n: int):
 
 
 def _wrap(a: float) -> float:
-    # OMPL's SE2 yaw lies in [-pi, pi): pi itself is out of bounds (NOTES).
+    # [-pi, pi): OMPL's SE(2) bounds exclude pi itself (docs/solver.md), and base poses
+    # are the start and goal states of base path planning.
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 

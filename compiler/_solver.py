@@ -37,9 +37,12 @@ from typing import Any
 
 from constraint.solvers import Solver
 
-__all__ = ["FeasibilitySolver", "SolverOptions", "SolveReport", "Wipeout", "PRESETS", "options_from"]
+__all__ = ["FeasibilitySolver", "SolverOptions", "SolveReport", "Wipeout", "PRESETS", "ORDERINGS", "PROPAGATIONS",
+           "options_from"]
 
+#: The values of :attr:`SolverOptions.ordering`.
 ORDERINGS = ("paper", "action", "mrv", "degree", "random")
+#: The values of :attr:`SolverOptions.propagation`.
 PROPAGATIONS = ("pose-fc", "fc", "ac", "none")
 KINDS = ("pose", "path")
 

@@ -28,7 +28,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 
-from skelcsp.compiler import Result, check, compile_skeleton
+from skelcsp.compiler import Result, VerdictMemo, check, compile_skeleton
 from skelcsp.schemas.errors import InputError, Diagnostic
 from skelcsp.schemas.domain import Atom
 from skelcsp.schemas.scene import Scene
@@ -36,7 +36,7 @@ from skelcsp.schemas.skeleton import Skeleton, Step
 from skelcsp.tamp.mapping import ANY_PREDICATE, LoadedMapping
 from skelcsp.tamp.planner import PlanOutcome, Task
 
-__all__ = ["SkeletonBuilder", "skeleton_text", "MemoBackend", "Blame", "blame", "learn", "Attempt", "LoopResult",
+__all__ = ["SkeletonBuilder", "skeleton_text", "Blame", "blame", "learn", "Attempt", "LoopResult",
            "run_loop"]
 
 
@@ -155,41 +155,6 @@ def skeleton_text(skeleton: Skeleton) -> list[str]:
     return [f"({s.action} {' '.join(s.args)})" for s in skeleton.steps]
 
 
-# -- one memo for every check of the loop ---------------------------------------------------
-class MemoBackend:
-    """A backend whose predicate hooks answer repeated questions from memory.
-
-    The loop checks many skeletons in one scene: prefixes of a failed one, and later plans
-    that share its first steps. A hook's answer depends only on its arguments and the
-    world (the key the compiler's own per-check cache uses), so it is asked once for the
-    whole loop. Keeping the first answer also keeps the checks consistent with each other
-    when a hook is randomised (IK restarts, sampling-based path planning).
-    """
-
-    def __init__(self, backend, hooks: set[str]):
-        self._backend = backend
-        self._hooks = hooks
-        self._memo: dict = {}
-        self.hits = 0
-        self.misses = 0
-
-    def __getattr__(self, name: str):
-        attr = getattr(self._backend, name)
-        if name not in self._hooks:
-            return attr
-
-        def hook(world, **kwargs):
-            key = (name, world, tuple(sorted(kwargs.items())))
-            if key in self._memo:
-                self.hits += 1
-                return self._memo[key]
-            self.misses += 1
-            verdict = self._memo[key] = attr(world, **kwargs)
-            return verdict
-
-        return hook
-
-
 # -- which step breaks a skeleton ---------------------------------------------------------
 @dataclass
 class Blame:
@@ -211,10 +176,10 @@ class Blame:
 
 def _solve(compiled, backend, options):
     """One search, for its report (status, which constraints rejected values) and the
-    verdicts it was given."""
-    problem, cache = compiled.problem(backend, options)
+    memo of the verdicts it was given."""
+    problem, memo = compiled.csp(backend, options)
     problem.getSolution()
-    return problem.getSolver().report, cache
+    return problem.getSolver().report, memo
 
 
 def _step_predicates(report, step: int) -> list[str]:
@@ -228,7 +193,7 @@ def _step_predicates(report, step: int) -> list[str]:
     return sorted(counts, key=lambda p: -counts[p])
 
 
-def _step_reasons(cache, compiled, step: int, predicate: str) -> list[str]:
+def _step_reasons(memo: VerdictMemo, compiled, step: int, predicate: str) -> list[str]:
     """What the backend said when the step's ``predicate`` failed during one search.
 
     Verdicts are keyed by hook and arguments, not by step: a hook the step shares with
@@ -238,10 +203,7 @@ def _step_reasons(cache, compiled, step: int, predicate: str) -> list[str]:
         return []
     wanted = [{k: v for k, (t, v) in c.args.items() if t == "task"} for c in specs]
     reasons: Counter = Counter()
-    for (hook, kwargs, _world), verdict in cache.verdicts.items():
-        if hook != specs[0].hook or verdict.holds:
-            continue
-        given = dict(kwargs)
+    for given, verdict in memo.failures(specs[0].hook):
         if any(all(given.get(k) == v for k, v in w.items()) for w in wanted):
             reasons[f"{predicate}: {verdict.reason}"] += 1
     return [f"{n}x {r}" for r, n in reasons.most_common()]
@@ -265,24 +227,24 @@ def blame(skeleton: Skeleton, result: Result, scene: Scene, domain, backend, opt
     while lo < hi:
         mid = (lo + hi) // 2
         compiled = compile_skeleton(Skeleton(skeleton.steps[:mid], skeleton.file), scene=scene, domain=domain)
-        report, cache = _solve(compiled, backend, options)
+        report, memo = _solve(compiled, backend, options)
         checks += 1
         if report.status == "timeout":
             return None
         if report.status == "infeasible":
-            hi, searched[mid] = mid, (report, cache, compiled)
+            hi, searched[mid] = mid, (report, memo, compiled)
         else:
             lo = mid + 1
     if hi not in searched:
         # The whole skeleton is the shortest infeasible prefix: its own search says
         # which of the last step's constraints rejected most.
         compiled = compile_skeleton(skeleton, scene=scene, domain=domain)
-        report, cache = _solve(compiled, backend, options)
+        report, memo = _solve(compiled, backend, options)
         checks += 1
-        searched[hi] = (report, cache, compiled)
-    report, cache, compiled = searched[hi]
+        searched[hi] = (report, memo, compiled)
+    report, memo, compiled = searched[hi]
     preds = _step_predicates(report, hi)
-    reasons = _step_reasons(cache, compiled, hi, preds[0]) if preds else []
+    reasons = _step_reasons(memo, compiled, hi, preds[0]) if preds else []
     evidence = (f"steps 1-{hi - 1} are motion-feasible together, steps 1-{hi} are not" if hi > 1
                 else "step 1 alone is motion-infeasible")
     return Blame(hi, preds, evidence, reasons, checks, time.perf_counter() - start)
@@ -390,8 +352,9 @@ def run_loop(task: Task, mapping: LoadedMapping, scene: Scene, robots: dict, bac
     onto the YAML domain.
     """
     start = time.perf_counter()
-    hooks = {p.hook for p in mapping.domain.catalogue.predicates.values() if p.hook}
-    memo = MemoBackend(backend, hooks)
+    # One memo for every check of the loop: prefixes of a failed skeleton, and later plans
+    # that share its first steps, ask the backend only what no earlier check asked.
+    memo = VerdictMemo(backend)
     builder = SkeletonBuilder(mapping, scene, robots)
     attempts: list[Attempt] = []
     calls, planner_seconds = 0, 0.0

@@ -57,7 +57,7 @@ def fake_robot():
 
 def compile_fake(skeleton="examples/table2.yaml", scene="examples/table2-scene.yaml"):
     """Compile a shipped skeleton and scene against the fake robot."""
-    from skelcsp.compiler._check import CompiledProblem
+    from skelcsp.compiler import CompiledProblem
     from skelcsp.compiler._compile import build_model
     from skelcsp.schemas.load import builtin, load_domain, load_scene
     from skelcsp.schemas.skeleton import load_skeleton

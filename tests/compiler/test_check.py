@@ -3,17 +3,15 @@
 import math
 
 from skelcsp.backends.protocol import Verdict
-from skelcsp.compiler import PRESETS, check, options_from
+from skelcsp.compiler import PRESETS, VerdictMemo, check, options_from
 from skelcsp.compiler._constraints import PredicateConstraint
 
 from .fake_backend import FakeBackend, compile_fake
 
 
 def every_constraint_holds(compiled, backend, solution):
-    from skelcsp.compiler._constraints import PredicateCache
-
-    cache = PredicateCache(backend)
-    return all(PredicateConstraint(s, compiled.model, cache).evaluate(solution).holds
+    memo = VerdictMemo(backend)
+    return all(PredicateConstraint(s, compiled.model, memo).evaluate(solution).holds
                for s in compiled.model.constraints)
 
 

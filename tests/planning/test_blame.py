@@ -4,9 +4,9 @@
 import pytest
 
 from skelcsp.backends.protocol import Verdict
-from skelcsp.compiler import check, compile_skeleton, load_robots, options_from
+from skelcsp.compiler import VerdictMemo, check, compile_skeleton, load_robots, options_from
 from skelcsp.schemas.load import builtin, load_scene
-from skelcsp.tamp.loop import MemoBackend, SkeletonBuilder, blame
+from skelcsp.tamp.loop import SkeletonBuilder, blame
 from skelcsp.tamp.mapping import load_mapping
 from tests.compiler.fake_backend import FakeBackend
 
@@ -77,8 +77,7 @@ def test_the_memo_answers_prefix_checks_from_the_full_check():
     skeleton = SkeletonBuilder(MAPPING, SCENE, ROBOTS).build(plan_to("table03"), "<plan>")
     compiled = compile_skeleton(skeleton, scene=SCENE, domain=MAPPING.domain)
     fake = FakeBackend(SCENE, ROBOTS, rules=rules)
-    hooks = {p.hook for p in MAPPING.domain.catalogue.predicates.values() if p.hook}
-    memo = MemoBackend(fake, hooks)
+    memo = VerdictMemo(fake)
     options = options_from("paper", seed=0)
     result = check(compiled, memo, options)
     asked = sum(fake.calls.values())
