@@ -9,6 +9,7 @@ The compiler never imports a simulator: :func:`check` takes any backend instance
 """
 
 from skelcsp.compiler._check import check
+from skelcsp.compiler._contract import load_catalogue, load_domain
 from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._problem import CompiledProblem, compile_skeleton
 from skelcsp.compiler._result import Result
@@ -19,4 +20,4 @@ from skelcsp.compiler._verify import Disagreement, verify
 
 __all__ = ["compile_skeleton", "check", "verify", "CompiledProblem", "Result", "Disagreement",
            "PoseCandidate", "placement_grid", "SolverOptions", "PRESETS", "ORDERINGS", "PROPAGATIONS",
-           "options_from", "load_robots", "VerdictMemo"]
+           "options_from", "load_robots", "load_domain", "load_catalogue", "VerdictMemo"]

@@ -9,6 +9,7 @@ import constraint
 
 from skelcsp.compiler._compile import CSPModel, build_model
 from skelcsp.compiler._constraints import PredicateConstraint
+from skelcsp.compiler._contract import checked
 from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._robots import load_robots
 from skelcsp.compiler._solver import FeasibilitySolver, SolverOptions
@@ -58,8 +59,9 @@ class CompiledProblem:
 
 def compile_skeleton(skeleton: str | Path | Skeleton | None = None, *, scene: str | Path | Scene | None = None,
                      domain: str | Path | LoadedDomain | None = None) -> CompiledProblem:
-    """Load (defaults: the built-in example) and compile. Raises InputError on bad input."""
-    loaded = domain if isinstance(domain, LoadedDomain) else load_domain(domain)
+    """Load (defaults: the built-in example) and compile. Raises InputError on bad input,
+    a catalogue that breaks the backend contract included."""
+    loaded = checked(domain if isinstance(domain, LoadedDomain) else load_domain(domain))
     scene_model = scene if isinstance(scene, Scene) else load_scene(scene)
     skel = skeleton if isinstance(skeleton, Skeleton) else load_skeleton(skeleton or builtin("examples/table2.yaml"))
     robots = load_robots(scene_model)

@@ -44,9 +44,9 @@ def _kind_of(path: Path) -> str:
 
 
 def _validate(args) -> int:
-    from skelcsp.compiler import compile_skeleton
+    from skelcsp.compiler import compile_skeleton, load_catalogue, load_domain
     from skelcsp.schemas import RobotDescription
-    from skelcsp.schemas.load import load_catalogue, load_domain, load_scene
+    from skelcsp.schemas.load import load_scene
 
     problems = []
     for name in args.files:

@@ -19,11 +19,10 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
-
-from skelcsp.schemas.load import Located, load_yaml, validate
+from skelcsp.compiler import load_domain
 from skelcsp.schemas.domain import POSE_TYPES, TASK_TYPES
-from skelcsp.schemas.load import LoadedDomain, load_domain
+from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
+from skelcsp.schemas.load import LoadedDomain, Located, load_yaml, validate
 
 __all__ = ["Mapping", "ActionMapping", "LoadedMapping", "Source", "FactTemplate", "load_mapping",
            "default_mapping_path", "check_against_pddl", "ANY_PREDICATE"]
