@@ -21,12 +21,12 @@ def add_inputs(p: argparse.ArgumentParser) -> None:
 
 def add_solver(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("solver")
-    from skelcsp.compiler import PRESETS
+    from skelcsp.compiler import ORDERINGS, PRESETS, PROPAGATIONS
 
     g.add_argument("--preset", default="paper", choices=list(PRESETS),
                    help="solver configuration (default: paper)")
-    g.add_argument("--ordering", choices=["paper", "action", "mrv", "degree", "random"])
-    g.add_argument("--propagation", choices=["pose-fc", "fc", "ac", "none"])
+    g.add_argument("--ordering", choices=ORDERINGS)
+    g.add_argument("--propagation", choices=PROPAGATIONS)
     g.add_argument("--no-preprocessing", action="store_true", help="skip node consistency")
     g.add_argument("--no-constraint-ordering", action="store_true",
                    help="check constraints in declaration order, not pose before path")
