@@ -9,7 +9,9 @@ import sys
 import time
 
 from skelcsp.cli._common import EXIT_INFEASIBLE as EXIT_FAILED, EXIT_INPUT, EXIT_OK
-from skelcsp.evaluation.bench import (Cell, Progress, DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, OBSTACLES, QUICK, SKELETONS, _code_state, build_plan, dedup_configs, make_report, render_table, run_plan, select_cells, write_plots)
+from skelcsp.evaluation import (DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, OBSTACLES, QUICK, SKELETONS, Cell,
+                                Progress, build_plan, code_state, dedup_configs, make_report, render_table,
+                                run_plan, select_cells, write_plots)
 
 __all__ = ["register"]
 
@@ -90,7 +92,7 @@ def _bench(args) -> int:
         have = {r["config"] for r in records}
         configs = [c for c in configs if c.name in have]
     else:
-        _check_backend(args.backend, args.json)
+        _fail_unless_backend_loads(args.backend, args.json)
         cells = select_cells(skeletons, domains, obstacles)
         configs, canonical = dedup_configs(figures)
         plan = build_plan(cells, configs, seeds)
@@ -100,7 +102,7 @@ def _bench(args) -> int:
               f"{len(seeds)} seeds), {jobs} at a time, timeout {timeout:g} s", file=sys.stderr)
         settings = {"backend": args.backend, "seeds": list(seeds), "timeout": timeout, "jobs": jobs,
                     "quick": quick, "figures": list(figures)}
-        code_before = _code_state()
+        code_before = code_state()
         start = time.perf_counter()
         try:
             records = run_plan(plan, args.backend, timeout, jobs, Progress(len(plan)))
@@ -135,7 +137,7 @@ def _bench(args) -> int:
     return EXIT_OK
 
 
-def _check_backend(name: str, quiet_stdout: bool) -> None:
+def _fail_unless_backend_loads(name: str, quiet_stdout: bool) -> None:
     """Fail fast (exit 2) on an unknown or uninstallable backend, before any run."""
     from skelcsp.backends.stdio import stdout_to_stderr as _stdout_to_stderr
     from skelcsp.plugins import load_backend

@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from skelcsp.evaluation import bench
+from skelcsp import evaluation as bench
 from skelcsp.evaluation.scenegen import (HAND_CLEARANCE, PLACEMENT_GAP, Zone, _base_scene, footprint_radius,
                                generate_scene, keep_clear_zones)
 from skelcsp.cli import main

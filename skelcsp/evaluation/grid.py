@@ -1,0 +1,161 @@
+"""The evaluation grid of section 5.2: its cells, configurations and runs.
+
+The grid is skeletons P1/P2 (Table 9) x domain sets D1/D2 (Table 10) x obstacle levels
+O1/O2/O3 (Table 11), each cell a scene from :mod:`skelcsp.evaluation.scenegen`, run over several
+seeds for every solver configuration that Figures 9-13 compare. A configuration that
+appears in several figures (the paper's own one appears in all five) runs once per cell
+and seed. Nothing here imports the solver until a configuration's options are asked for,
+so the command line's parser stays light.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["Cell", "Config", "RunSpec", "CONFIGS", "FIGURES", "SKELETONS", "DOMAINS", "OBSTACLES",
+           "METRICS", "RATIO_METRICS", "PAPER_SPEEDUP", "QUICK", "DEFAULT_SEEDS", "DEFAULT_TIMEOUT",
+           "select_cells", "dedup_configs", "build_plan"]
+
+#: Table 9: the skeletons, shipped with skelcsp.
+SKELETONS = {"P1": "examples/table2.yaml", "P2": "examples/p2.yaml"}
+#: Table 10: sampling presets.
+DOMAINS = ("D1", "D2")
+#: Table 11: obstacles on each table (same numbers as skelcsp.evaluation.scenegen.OBSTACLE_LEVELS,
+#: repeated here so building the parser imports nothing heavy).
+OBSTACLES = {"O1": 0, "O2": 3, "O3": 6}
+
+#: Every configuration the figures compare: name -> (preset, overrides).
+CONFIGS: dict[str, tuple[str, dict]] = {
+    "paper": ("paper", {}),
+    "no-preprocessing": ("paper", {"preprocessing": False}),
+    "mrv": ("paper", {"ordering": "mrv"}),
+    "degree": ("paper", {"ordering": "degree"}),
+    "random": ("paper", {"ordering": "random"}),
+    "no-constraint-ordering": ("paper", {"constraint_ordering": False}),
+    "pose-fc": ("paper", {"propagation": "pose-fc"}),
+    "fc": ("paper", {"propagation": "fc"}),
+    "ac": ("paper", {"propagation": "ac"}),
+    "no-propagation": ("paper", {"propagation": "none"}),
+    "lozano-perez": ("lozano-perez", {}),
+    "lagriffoul": ("lagriffoul", {}),
+}
+
+#: Figure -> title, series [(label in the figure, configuration)], the paper's finding
+#: in words, and its order of the series, fastest first.
+FIGURES: dict[int, dict] = {
+    9: {"title": "preprocessing", "series": [("with preprocessing", "paper"), ("without", "no-preprocessing")],
+        "finding": "search with preprocessing is faster than without",
+        "order": ["with preprocessing", "without"]},
+    10: {"title": "variable ordering",
+         "series": [("ours", "paper"), ("MRV", "mrv"), ("DH", "degree"), ("random", "random")],
+         "finding": "ours fastest, then MRV, DH, random", "order": ["ours", "MRV", "DH", "random"]},
+    11: {"title": "constraint ordering",
+         "series": [("with constraint ordering", "paper"), ("without", "no-constraint-ordering")],
+         "finding": "with constraint ordering is faster than without",
+         "order": ["with constraint ordering", "without"]},
+    12: {"title": "constraint propagation",
+         "series": [("pose-only FC (ours)", "pose-fc"), ("FC", "fc"), ("AC", "ac"), ("none", "no-propagation")],
+         "finding": "pose-only FC fastest, then FC, AC, none",
+         "order": ["pose-only FC (ours)", "FC", "AC", "none"]},
+    13: {"title": "comparison with previous methods",
+         "series": [("ours", "paper"), ("Lozano-Perez (MRV + AC)", "lozano-perez"),
+                    ("Lagriffoul (action order + pose FC)", "lagriffoul")],
+         "finding": "ours fastest, then Lagriffoul, Lozano-Perez; 1.4x-6.0x faster than both",
+         "order": ["ours", "Lagriffoul (action order + pose FC)", "Lozano-Perez (MRV + AC)"]},
+}
+PAPER_SPEEDUP = (1.4, 6.0)
+
+#: Figures of each run, in the order tables print them.
+METRICS = ("path_checks", "pose_checks", "cache_hits", "nodes", "backtracks", "seconds")
+RATIO_METRICS = ("path_checks", "seconds")
+
+#: ``--quick``: the smallest grid that still shows every figure's configurations on an
+#: empty and a cluttered scene.
+QUICK = {"skeletons": ("P1",), "domains": ("D1",), "obstacles": ("O1", "O3"), "seeds": (0, 1), "timeout": 20.0}
+DEFAULT_SEEDS = (0, 1, 2)
+DEFAULT_TIMEOUT = 60.0
+#: Seconds a worker may take beyond the search timeout (interpreter start, imports, scene
+
+@dataclass(frozen=True, order=True)
+class Cell:
+    """One problem instance of the grid: skeleton, domain set, obstacle level."""
+
+    skeleton: str
+    domain: str
+    obstacles: str
+
+    @property
+    def name(self) -> str:
+        return f"{self.skeleton}-{self.domain}-{self.obstacles}"
+
+    @property
+    def n_obstacles(self) -> int:
+        return OBSTACLES[self.obstacles]
+
+
+@dataclass(frozen=True)
+class Config:
+    """A distinct solver configuration; ``aliases`` are the other names that resolved to
+    the same options (``pose-fc`` is ``paper``)."""
+
+    name: str
+    preset: str
+    overrides: tuple = ()
+    aliases: tuple = ()
+
+    def options(self, **extra):
+        from skelcsp.compiler import options_from
+
+        return options_from(self.preset, **dict(self.overrides), **extra)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run: a cell, a configuration and a seed."""
+
+    cell: Cell
+    config: Config
+    seed: int
+
+
+def select_cells(skeletons=tuple(SKELETONS), domains=DOMAINS, obstacles=tuple(OBSTACLES)) -> list[Cell]:
+    """The cells of the grid, in the paper's order (P, then D, then O)."""
+    return [Cell(p, d, o) for p in SKELETONS if p in skeletons for d in DOMAINS if d in domains
+            for o in OBSTACLES if o in obstacles]
+
+
+def _options_key(preset: str, overrides: dict) -> tuple:
+    from skelcsp.compiler import options_from
+
+    o = options_from(preset, **overrides)
+    return (o.ordering, o.propagation, o.preprocessing, o.constraint_ordering)
+
+
+def dedup_configs(figures=tuple(FIGURES), key=_options_key) -> tuple[list[Config], dict[str, str]]:
+    """The distinct configurations the chosen figures need, and name -> canonical name.
+
+    Two names whose options are equal (``key``) are one configuration, named after the
+    first in CONFIGS order; the paper's preset thus runs once, whatever figures ask."""
+    wanted = {name for f in figures for _, name in FIGURES[f]["series"]}
+    canonical: dict[str, str] = {}
+    by_key: dict[tuple, str] = {}
+    for name, (preset, overrides) in CONFIGS.items():
+        k = key(preset, overrides)
+        canonical[name] = by_key.setdefault(k, name)
+    configs: dict[str, Config] = {}
+    for name in CONFIGS:
+        if name not in wanted:
+            continue
+        c = canonical[name]
+        preset, overrides = CONFIGS[c]
+        previous = configs.get(c)
+        aliases = (previous.aliases if previous else ()) + ((name,) if name != c else ())
+        configs[c] = Config(c, preset, tuple(sorted(overrides.items())), aliases)
+    return list(configs.values()), canonical
+
+
+def build_plan(cells: list[Cell], configs: list[Config], seeds) -> list[RunSpec]:
+    """Every run, seed-major: an interrupted bench has covered all cells for its first
+    seeds rather than all seeds of its first cells."""
+    return [RunSpec(cell, config, seed) for seed in seeds for cell in cells for config in configs]
+
