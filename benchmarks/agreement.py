@@ -242,9 +242,10 @@ class Query:
     assignment: tuple  # ((variable, PoseCandidate), ...)
 
 
-def _theta(note: str) -> str | None:
-    m = re.match(r"θ=(-?\d+)°", note)
-    return m.group(1) if m else None
+def _grasp(note: str) -> str | None:
+    """The grasp a hand-pose candidate derives from: its note's face or angle and roll."""
+    m = re.match(r"(?:side|top) \S+(?: rolled)?", note)
+    return m.group(0) if m else None
 
 
 class Drawer:
@@ -295,7 +296,7 @@ class Drawer:
 
     def draw(self, spec) -> tuple:
         chosen: dict[str, PoseCandidate] = {}
-        theta = None
+        grasp = None
         for name in self.order:
             if name not in spec.scope:
                 continue
@@ -306,10 +307,10 @@ class Drawer:
                 cand = self._object(var.domain)
             else:
                 pool = var.domain
-                if theta is not None and self.rng.random() < 0.8:
-                    pool = [c for c in var.domain if _theta(c.note) == theta] or var.domain
+                if grasp is not None and self.rng.random() < 0.8:
+                    pool = [c for c in var.domain if _grasp(c.note) == grasp] or var.domain
                 cand = self.rng.choice(pool)
-                theta = theta or _theta(cand.note)
+                grasp = grasp or _grasp(cand.note)
             chosen[name] = cand
         return tuple(sorted(chosen.items()))
 

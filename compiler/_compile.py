@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from skelcsp.backends.protocol import TUCK
 from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas.geometry import Pose
-from skelcsp.compiler._sampling import PoseCandidate, sample
+from skelcsp.compiler._sampling import GRASP_SAMPLERS, PoseCandidate, sample
 from skelcsp.schemas.domain import POSE_TYPES, Atom
 from skelcsp.schemas.load import LoadedDomain
 from skelcsp.schemas.robot import RobotDescription
@@ -295,7 +295,14 @@ class _Builder:
             else:
                 plane_name = around
                 plane = self.scene.planes[around]
-            obj = next((v for k, (t, v) in c.args.items() if t == "task" and self.catalogue[c.predicate].args[k] == "object"), None)
+            obj = self._task_arg(c, "object")
+            grasp = opening = None
+            if samples.sampler in GRASP_SAMPLERS:
+                if obj is None:
+                    self.problems.append(self._unsupported(c, f"the {samples.sampler} sampler needs an object argument"))
+                    continue
+                grasp = self.scene.grasp(obj)
+                opening = self._opening(c)
             if obj is not None:
                 body = self.scene.objects[obj]
                 if anchor_pose is None and samples.sampler == "placement":
@@ -306,7 +313,8 @@ class _Builder:
                 continue
             var.domain = sample(samples.sampler, self.scene.sampling, anchor=None if samples.sampler.startswith("base") else anchor,
                                 anchor_pose=anchor_pose if samples.sampler != "base_place" else None,
-                                plane=plane, plane_name=plane_name, body=body, target=target)
+                                plane=plane, plane_name=plane_name, body=body, target=target,
+                                grasp=grasp, opening=opening)
         for var in self.variables.values():
             if var.defined_by is None:
                 users = sorted({c.predicate for c in self.constraints if var.name in [v for k, v in c.args.values() if k == "ref"]})
@@ -320,7 +328,7 @@ class _Builder:
                 step = self.skeleton.steps[var.first_step]
                 self.problems.append(step.problem(f"step {var.first_step + 1}",
                                                   f"sampling gave {var.name!r} an empty domain",
-                                                  "check the plane size against the placement padding"))
+                                                  self._empty_hint(var)))
         # Scopes: own variables, the anchors they are relative to, and world references.
         for c in self.constraints:
             own = [v for k, v in c.args.values() if k == "ref" and v in self.variables]
@@ -337,6 +345,32 @@ class _Builder:
                     self.problems.append(self._unsupported(c, f"the grasp {g!r} of a held object must be a sampled hand pose"))
             c.own = tuple(dict.fromkeys(own))
             c.scope = tuple(dict.fromkeys(reads))
+
+    def _task_arg(self, c: ConstraintSpec, type_: str) -> str | None:
+        """The first task argument of type ``type_`` (robot, hand, object, plane) of ``c``."""
+        types = self.catalogue[c.predicate].args
+        return next((v for k, (t, v) in c.args.items() if t == "task" and types[k] == type_), None)
+
+    def _opening(self, c: ConstraintSpec) -> float | None:
+        """The opening of the hand a grasp-derived pose is sampled for (None: no hand argument)."""
+        robot, hand = self._task_arg(c, "robot"), self._task_arg(c, "hand")
+        if hand is None:
+            return None
+        descs = [self.robots[robot]] if robot in self.robots else list(self.robots.values())
+        found = [d.hands[hand].opening for d in descs if hand in d.hands]
+        return found[0] if found else None
+
+    def _empty_hint(self, var: Variable) -> str:
+        c = self.constraints[var.defined_by]
+        if var.sampler == "placement":
+            return "check the plane size against the placement padding"
+        if var.sampler in GRASP_SAMPLERS:
+            obj, hand, opening = self._task_arg(c, "object"), self._task_arg(c, "hand"), self._opening(c)
+            grasp = self.scene.grasp(obj)
+            return (f"no pair of faces of {obj} that the grasp types ({', '.join(grasp.types)}) close on "
+                    f"fits {hand}'s opening of {opening:.3f} m" if opening is not None
+                    else f"check the grasp settings of {obj}")
+        return f"check the {var.sampler} sampling settings"
 
     def _anchors(self, var: str) -> list[str]:
         out = []

@@ -13,10 +13,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from skelcsp.schemas.geometry import Pose
-from skelcsp.schemas.scene import Body, Grid, HandRing, Plane, Ring
+import numpy as np
 
-__all__ = ["PoseCandidate", "sample"]
+from skelcsp.schemas.geometry import Pose
+from skelcsp.schemas.scene import BackOff, Body, Grasp, Grid, Lift, Plane, Ring
+
+__all__ = ["PoseCandidate", "GRASP_SAMPLERS", "sample", "grasps", "backed_off", "lifted", "base_ring",
+           "placement_grid"]
 
 
 @dataclass(frozen=True)
@@ -59,45 +62,99 @@ def base_ring(settings: Ring, center_xy: tuple[float, float], target: str) -> li
     return out
 
 
-def _hand_frame(theta: float, d: float, z: float) -> Pose:
-    """Equation 3: the hand at angle theta around the object's vertical axis, distance d,
-    height z (object frame), approaching horizontally, fingers closing horizontally."""
+def _frame(approach, closing, position) -> Pose:
+    """The hand frame with z = ``approach``, y = ``closing`` (both unit, orthogonal) and
+    x = y x z, its origin (the grasp point) at ``position``: the convention of
+    :mod:`skelcsp.schemas.robot`."""
+    z, y = np.asarray(approach, dtype=float), np.asarray(closing, dtype=float)
+    x = np.cross(y, z)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = x, y, z, position
+    return Pose.from_matrix(m.tolist())
+
+
+def _side(theta: float, rolled: bool, d: float, h: float) -> Pose:
+    """Equation 3: the hand on the object's side at angle ``theta`` (object frame), the
+    grasp point ``d`` from the vertical axis towards the hand and ``h`` above the centre,
+    approaching horizontally; x up, or down when ``rolled``."""
     c, s = math.cos(theta), math.sin(theta)
-    approach = (-c, -s, 0.0)   # z axis: towards the object's axis
-    closing = (-s, c, 0.0)     # y axis
-    up = (0.0, 0.0, 1.0)       # x = y × z
-    m = [[up[0], closing[0], approach[0], d * c],
-         [up[1], closing[1], approach[1], d * s],
-         [up[2], closing[2], approach[2], z],
-         [0, 0, 0, 1]]
-    return Pose.from_matrix(m)
+    sign = -1.0 if rolled else 1.0
+    return _frame((-c, -s, 0.0), (-s * sign, c * sign, 0.0), (d * c, d * s, h))
 
 
-def hand_ring(settings: HandRing, base: HandRing | None, anchor: str, mode: str) -> list[PoseCandidate]:
-    """Hand poses around an object, in its frame.
+def _top(psi: float, top: float) -> Pose:
+    """The hand straight above the object, fingers closing along angle ``psi`` (object
+    frame), the grasp point at height ``top`` above the centre."""
+    return _frame((0.0, 0.0, -1.0), (math.cos(psi), math.sin(psi), 0.0), (0.0, 0.0, top))
 
-    ``mode`` is ``grasp`` (the ring itself), ``back`` (the ring of ``base`` settings
-    backed off along the approach by each of ``settings.distances``: pre-grasp, retract)
-    or ``lift`` (raised by each of ``settings.heights``: post-grasp, lower).
-    """
+
+def _orientations(settings: Grasp, body: Body, opening: float | None):
+    """(kind, angle, rolled, label) of every grasp orientation of ``body`` the hand can
+    close on. For a side grasp the angle is where the hand stands around the object (its
+    approach points back at the axis), for a top grasp the finger closing direction."""
+    rolls = (False, True) if settings.rolls == 2 else (False,)
+
+    def fits(width: float) -> bool:
+        return opening is None or width <= opening + 1e-9
+
     out = []
-    ring = settings if mode == "grasp" else base
-    for theta in _angles(settings.angles):
-        for d in ring.distances:
-            for h in ring.heights:
-                grasp = _hand_frame(theta, d, h)
-                label = f"θ={_deg(theta)}"
-                if mode == "grasp":
-                    out.append(PoseCandidate("hand_pose", grasp, anchor, f"{label} d={d:.2f} h={h:.2f}"))
-                elif mode == "back":
-                    for b in settings.distances:
-                        out.append(PoseCandidate("hand_pose", grasp * Pose((0.0, 0.0, -b)), anchor,
-                                                 f"{label} back {b:.2f}"))
-                else:
-                    for lift in settings.heights:
-                        out.append(PoseCandidate("hand_pose", Pose((0.0, 0.0, lift)) * grasp, anchor,
-                                                 f"{label} up {lift:.2f}"))
+    if body.shape == "box":
+        sx, sy = body.size[0], body.size[1]
+        if "side" in settings.types:
+            # A face's pads close across the other pair of side faces.
+            for theta, face, width in ((0.0, "+x", sy), (math.pi / 2, "+y", sx),
+                                       (math.pi, "-x", sy), (3 * math.pi / 2, "-y", sx)):
+                if fits(width):
+                    out += [("side", theta, r, f"side {face}" + (" rolled" if r else "")) for r in rolls]
+        if "top" in settings.types:
+            for psi, axis, width in ((math.pi / 2, "y", sy), (0.0, "x", sx)):
+                if fits(width):
+                    out += [("top", psi + (math.pi if r else 0.0), r, f"top across {axis}" + (" rolled" if r else ""))
+                            for r in rolls]
+        return out
+    if not fits(body.size[0]):
+        return out
+    if "side" in settings.types:
+        for theta in _angles(settings.angles):
+            out += [("side", theta, r, f"side θ={_deg(theta)}" + (" rolled" if r else "")) for r in rolls]
+    if "top" in settings.types:
+        # Closing directions over half a turn: the roll gives the other half.
+        for i in range(settings.angles):
+            psi = math.pi * i / settings.angles
+            out += [("top", psi + (math.pi if r else 0.0), r, f"top ψ={_deg(psi)}" + (" rolled" if r else ""))
+                    for r in rolls]
     return out
+
+
+def grasps(settings: Grasp, body: Body, opening: float | None, anchor: str) -> list[PoseCandidate]:
+    """The hand poses that hold ``body``, in its frame (docs/sampling.md): side grasps on
+    each face (box) or angle (cylinder) x rolls x distances x heights, then top grasps on
+    each face pair or angle x rolls x depths. A face pair wider than ``opening`` (None:
+    unknown) gives none."""
+    out = []
+    for kind, angle, rolled, label in _orientations(settings, body, opening):
+        if kind == "side":
+            for d in settings.distances:
+                for h in settings.heights:
+                    out.append(PoseCandidate("hand_pose", _side(angle, rolled, d, h), anchor,
+                                             f"{label} d={d:.2f} h={h:.2f}"))
+        else:
+            for depth in settings.depths:
+                out.append(PoseCandidate("hand_pose", _top(angle, body.height / 2 - depth), anchor,
+                                         f"{label} depth {depth:.2f}"))
+    return out
+
+
+def backed_off(held: list[PoseCandidate], settings: BackOff) -> list[PoseCandidate]:
+    """Pre-grasp and retract: each grasp backed off along its approach axis."""
+    return [PoseCandidate("hand_pose", g.rel * Pose((0.0, 0.0, -b)), g.anchor, f"{g.note} back {b:.2f}")
+            for g in held for b in settings.distances]
+
+
+def lifted(held: list[PoseCandidate], settings: Lift) -> list[PoseCandidate]:
+    """Post-grasp and lower: each grasp raised in the object's (upright) frame."""
+    return [PoseCandidate("hand_pose", Pose((0.0, 0.0, lift)) * g.rel, g.anchor, f"{g.note} up {lift:.2f}")
+            for g in held for lift in settings.heights]
 
 
 def placement_grid(settings: Grid, plane: Plane, plane_name: str, body: Body, yaw: float) -> list[PoseCandidate]:
@@ -121,20 +178,27 @@ def placement_grid(settings: Grid, plane: Plane, plane_name: str, body: Body, ya
     return out
 
 
+#: The samplers whose candidates derive from the grasps of the object: the place pose
+#: puts the object down with the grasp held, so it is a grasp candidate around the placement.
+GRASP_SAMPLERS = ("grasp", "pregrasp", "postgrasp", "place", "lower", "retract")
+
+
 def sample(sampler: str, sampling, *, anchor: str | None, anchor_pose: Pose | None,
            plane: Plane | None = None, plane_name: str = "", body: Body | None = None,
-           target: str = "") -> list[PoseCandidate]:
-    """The domain a sampler generates, from the scene's (preset-resolved) settings."""
-    settings = sampling.resolved(sampler)
+           target: str = "", grasp: Grasp | None = None, opening: float | None = None) -> list[PoseCandidate]:
+    """The domain a sampler generates, from the scene's (preset-resolved) settings;
+    ``grasp`` and ``opening`` (the hand's) for the samplers of :data:`GRASP_SAMPLERS`."""
     if sampler in ("base_reach", "base_place"):
         center = (anchor_pose.xyz[0], anchor_pose.xyz[1]) if anchor_pose is not None else plane.center
-        return base_ring(settings, center, target)
-    if sampler in ("grasp", "place"):
-        return hand_ring(settings, None, anchor, "grasp")
-    if sampler in ("pregrasp", "retract"):
-        return hand_ring(settings, sampling.resolved("grasp" if sampler == "pregrasp" else "place"), anchor, "back")
-    if sampler in ("postgrasp", "lower"):
-        return hand_ring(settings, sampling.resolved("grasp" if sampler == "postgrasp" else "place"), anchor, "lift")
+        return base_ring(sampling.resolved(sampler), center, target)
+    if sampler in GRASP_SAMPLERS:
+        held = grasps(grasp, body, opening, anchor)
+        if sampler in ("pregrasp", "retract"):
+            return backed_off(held, sampling.resolved(sampler))
+        if sampler in ("postgrasp", "lower"):
+            return lifted(held, sampling.resolved(sampler))
+        return held
     if sampler == "placement":
-        return placement_grid(settings, plane, plane_name, body, anchor_pose.yaw if anchor_pose else body.yaw)
+        return placement_grid(sampling.resolved(sampler), plane, plane_name, body,
+                              anchor_pose.yaw if anchor_pose else body.yaw)
     raise ValueError(f"unknown sampler {sampler!r}")

@@ -161,6 +161,8 @@ def load_scene(path: str | Path | None = None) -> Scene:
                                                 did_you_mean(body.on, scene.planes)))
             if group == "obstacles" and body.pose_ref is not None:
                 problems.append(located.problem((group, name, "pose_ref"), "obstacles do not move and take no pose_ref"))
+            if group == "obstacles" and body.grasp is not None:
+                problems.append(located.problem((group, name, "grasp"), "obstacles are not grasped and take no grasp"))
     groups = {"robots": scene.robots, "planes": scene.planes, "objects": scene.objects, "obstacles": scene.obstacles}
     seen: dict[str, str] = {}
     for group, items in groups.items():

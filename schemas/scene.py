@@ -8,15 +8,17 @@ plane at ``xy`` (its z follows from the plane and its size) or is placed at ``xy
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic.json_schema import SkipJsonSchema
 
 from skelcsp.schemas._validate import validate
 from skelcsp.schemas._yaml import Located, _dotted
 from skelcsp.schemas.errors import Diagnostic
 
-__all__ = ["Scene", "RobotInScene", "HandInScene", "Plane", "Body", "Sampling", "SAMPLING_PRESETS"]
+__all__ = ["Scene", "RobotInScene", "HandInScene", "Plane", "Body", "Sampling", "Grasp", "Ring", "BackOff",
+           "Lift", "Grid", "SAMPLING_PRESETS"]
 
 
 class _Strict(BaseModel):
@@ -49,6 +51,121 @@ class Plane(_Strict):
     legs: bool = True
 
 
+# -- sampling (equations 1-4 of the paper) --------------------------------------------
+def _gone(message: str):
+    """A key that a scene file may no longer give: any value is an error saying why."""
+    def refuse(value):
+        raise ValueError(message)
+    return Annotated[SkipJsonSchema[Any], BeforeValidator(refuse)]
+
+
+class Ring(_Strict):
+    """Base poses on rings around a target, facing it (equation 1): m distances x n angles."""
+
+    distances: tuple[float, ...] = Field(min_length=1)
+    angles: int = Field(ge=1)
+
+
+class Grasp(_Strict):
+    """Hand poses that hold an object (equation 3, on the object's faces; docs/sampling.md).
+
+    A box is held across a pair of opposite faces: a side grasp approaches one of its four
+    side faces along the face normal, a top grasp comes straight down; a face pair wider
+    than the hand's opening gives no candidate. A cylinder is held from any of ``angles``
+    directions. ``rolls: 2`` adds each candidate rolled 180 degrees about its approach.
+    """
+
+    types: tuple[Literal["side", "top"], ...] = Field(
+        ("side",), min_length=1, description="Which grasps: side (horizontal approach) and/or top")
+    angles: int = Field(4, ge=1, description="Cylinders: approach directions of side grasps around "
+                        "the axis, closing directions of top grasps over half a turn")
+    rolls: Literal[1, 2] = Field(2, description="1: side grasps keep the hand's x axis up; 2: each "
+                                 "candidate also rolled 180 degrees about its approach")
+    distances: tuple[float, ...] = Field(
+        (0.0,), min_length=1, description="Side grasps: the grasp point's distance from the "
+        "object's centre towards the hand, m")
+    heights: tuple[float, ...] = Field(
+        (0.0,), min_length=1, description="Side grasps: the grasp point's height above the object's centre, m")
+    depths: tuple[float, ...] = Field(
+        (0.02,), min_length=1, description="Top grasps: the grasp point's depth below the object's top, m")
+
+
+_FOLLOWS_GRASP = ("hand poses derived from grasps follow the `grasp` settings "
+                  "(sampling.grasp, or objects.<name>.grasp); give `angles` there")
+
+
+class BackOff(_Strict):
+    """Pre-grasp and retract poses: each grasp (place) candidate backed off along its
+    approach by each of ``distances``."""
+
+    distances: tuple[float, ...] = Field(min_length=1)
+    angles: _gone(_FOLLOWS_GRASP) = None
+
+
+class Lift(_Strict):
+    """Post-grasp and lower poses: each grasp (place) candidate raised by each of ``heights``."""
+
+    heights: tuple[float, ...] = Field(min_length=1)
+    angles: _gone(_FOLLOWS_GRASP) = None
+
+
+class Grid(_Strict):
+    """Object placements on a padded plane (equation 4): rows x columns."""
+
+    rows: int = Field(ge=1)
+    columns: int = Field(ge=1)
+    padding: float = Field(0.1, ge=0)
+
+
+class Sampling(_Strict):
+    """Discretisation of every pose type. ``preset`` picks Table 10's D1 or D2; any
+    field given here overrides the preset's value, key by key."""
+
+    preset: Literal["D1", "D2"] = "D1"
+    base_reach: Ring | None = None
+    base_place: Ring | None = None
+    grasp: Grasp | None = None
+    pregrasp: BackOff | None = None
+    postgrasp: Lift | None = None
+    placement: Grid | None = None
+    lower: Lift | None = None
+    retract: BackOff | None = None
+    place: _gone("`place` is gone: put-down hand poses are the grasp candidates of the "
+                 "object held, so they follow its `grasp` settings (sampling.grasp, or "
+                 "objects.<name>.grasp)") = None
+
+    def resolved(self, sampler: str):
+        """The settings for ``sampler`` after the preset is applied: the keys given here
+        replace the preset's."""
+        base = SAMPLING_PRESETS[self.preset][sampler]
+        return _merged(base, getattr(self, sampler))
+
+
+def _merged(base: BaseModel, own: BaseModel | None) -> BaseModel:
+    if own is None:
+        return base
+    return base.model_copy(update={k: getattr(own, k) for k in own.model_fields_set})
+
+
+def _preset(n_angles: int, n_rows: int, heights: tuple[float, ...], depths: tuple[float, ...]) -> dict:
+    return {
+        "base_reach": Ring(distances=(0.60, 0.75), angles=n_angles),
+        "base_place": Ring(distances=(0.60, 0.75), angles=n_angles),
+        "grasp": Grasp(types=("side",), angles=4, rolls=2, distances=(0.0,), heights=heights, depths=depths),
+        "pregrasp": BackOff(distances=(0.05, 0.10, 0.15)),
+        "postgrasp": Lift(heights=(0.05, 0.10, 0.15)),
+        "placement": Grid(rows=n_rows, columns=5, padding=0.1),
+        "lower": Lift(heights=(0.05, 0.10, 0.15)),
+        "retract": BackOff(distances=(0.05, 0.10, 0.15)),
+    }
+
+
+#: Table 10: D1 gives Breach 16, Hgrasp 8, Hpre 24, Hpost 24, Oplace 10, Bplace 16,
+#: Hplace 8, Hlow 24, Hret 24 (a box's 4 side faces x 2 rolls, or a cylinder's 4 angles
+#: x 2 rolls, make the 8 grasps); D2 doubles every row (two grasp heights).
+SAMPLING_PRESETS = {"D1": _preset(8, 2, (0.0,), (0.02,)), "D2": _preset(16, 4, (0.0, 0.02), (0.02, 0.03))}
+
+
 class Body(_Strict):
     """A box (size x, y, z) or a cylinder (size diameter, height)."""
 
@@ -61,6 +178,8 @@ class Body(_Strict):
     pose_ref: str | None = Field(None, description="Pose reference of the initial pose "
                                  "(movable objects only; default Oinit_<name>)")
     color: tuple[float, float, float, float] | None = None
+    grasp: Grasp | None = Field(None, description="Movable objects: grasp settings of this object, "
+                                "replacing those of `sampling.grasp` key by key")
 
     @model_validator(mode="after")
     def _shape_and_place(self) -> "Body":
@@ -84,72 +203,6 @@ class Body(_Strict):
         if self.shape == "box":
             return (self.size[0] / 2, self.size[1] / 2)
         return (self.size[0] / 2, self.size[0] / 2)
-
-
-# -- sampling (equations 1-4 of the paper) --------------------------------------------
-class Ring(_Strict):
-    """Base poses on rings around a target, facing it (equation 1): m distances x n angles."""
-
-    distances: tuple[float, ...] = Field(min_length=1)
-    angles: int = Field(ge=1)
-
-
-class HandRing(_Strict):
-    """Hand poses around an object at distance d, height h, angle theta (equation 3):
-    m distances x k heights x n angles. For pre-grasp/retract ``distances`` are extra
-    back-off along the approach; for post-grasp/lower ``heights`` are extra lift."""
-
-    distances: tuple[float, ...] = Field((0.0,), min_length=1)
-    heights: tuple[float, ...] = Field((0.0,), min_length=1)
-    angles: int = Field(ge=1)
-
-
-class Grid(_Strict):
-    """Object placements on a padded plane (equation 4): rows x columns."""
-
-    rows: int = Field(ge=1)
-    columns: int = Field(ge=1)
-    padding: float = Field(0.1, ge=0)
-
-
-class Sampling(_Strict):
-    """Discretisation of every pose type. ``preset`` picks Table 10's D1 or D2; any
-    field given here overrides the preset's value."""
-
-    preset: Literal["D1", "D2"] = "D1"
-    base_reach: Ring | None = None
-    base_place: Ring | None = None
-    grasp: HandRing | None = None
-    pregrasp: HandRing | None = None
-    postgrasp: HandRing | None = None
-    placement: Grid | None = None
-    place: HandRing | None = None
-    lower: HandRing | None = None
-    retract: HandRing | None = None
-
-    def resolved(self, sampler: str):
-        """The settings for ``sampler`` after the preset is applied."""
-        own = getattr(self, sampler)
-        return own if own is not None else SAMPLING_PRESETS[self.preset][sampler]
-
-
-def _preset(n_angles: int, rows: int) -> dict:
-    return {
-        "base_reach": Ring(distances=(0.60, 0.75), angles=n_angles),
-        "base_place": Ring(distances=(0.60, 0.75), angles=n_angles),
-        "grasp": HandRing(angles=n_angles),
-        "pregrasp": HandRing(distances=(0.05, 0.10, 0.15), angles=n_angles),
-        "postgrasp": HandRing(heights=(0.05, 0.10, 0.15), angles=n_angles),
-        "placement": Grid(rows=rows, columns=5, padding=0.1),
-        "place": HandRing(angles=n_angles),
-        "lower": HandRing(heights=(0.05, 0.10, 0.15), angles=n_angles),
-        "retract": HandRing(distances=(0.05, 0.10, 0.15), angles=n_angles),
-    }
-
-
-#: Table 10: D1 gives Breach 16, Hgrasp 8, Hpre 24, Hpost 24, Oplace 10, Bplace 16,
-#: Hplace 8, Hlow 24, Hret 24; D2 doubles every row.
-SAMPLING_PRESETS = {"D1": _preset(8, 2), "D2": _preset(16, 4)}
 
 
 class Scene(_Strict):
@@ -195,3 +248,8 @@ class Scene(_Strict):
 
     def object_pose_ref(self, name: str) -> str:
         return self.objects[name].pose_ref or f"Oinit_{name}"
+
+    def grasp(self, name: str) -> Grasp:
+        """The grasp settings of movable object ``name``: the preset's, replaced key by key
+        by ``sampling.grasp``, then by the object's own ``grasp``."""
+        return _merged(self.sampling.resolved("grasp"), self.objects[name].grasp)

@@ -86,11 +86,11 @@ def test_grasp_candidates_face_the_object():
 
 def test_pregrasp_candidates_back_off_along_approach():
     compiled = compile_skeleton(builtin("examples/table2.yaml"))
-    grasps = {c.note.split()[0]: c.rel for c in compiled.model.variables["Hgrasp"].domain}
+    grasps = {c.note: c.rel for c in compiled.model.variables["Hgrasp"].domain}
     for cand in compiled.model.variables["Hpre"].domain:
-        theta, back = cand.note.split()[0], float(cand.note.split()[-1])
-        offset = grasps[theta].inverse() * cand.rel
-        assert offset.xyz == pytest.approx((0.0, 0.0, -back), abs=1e-5)
+        grasp, back = cand.note.rsplit(" back ", 1)
+        offset = grasps[grasp].inverse() * cand.rel
+        assert offset.xyz == pytest.approx((0.0, 0.0, -float(back)), abs=1e-5)
 
 
 def test_placements_lie_inside_the_padding():

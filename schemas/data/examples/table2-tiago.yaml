@@ -21,6 +21,5 @@ objects:
 sampling:
   preset: D1
   # The Hey5's collision box reaches 7 cm below its grasp point: grasp 3 cm above the
-  # object's centre, or the box would dip into the table.
-  grasp: {heights: [0.03], angles: 8}
-  place: {heights: [0.03], angles: 8}
+  # object's centre, or the box would dip into the table (the place poses follow).
+  grasp: {heights: [0.03]}
