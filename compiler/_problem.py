@@ -7,6 +7,7 @@ from pathlib import Path
 
 import constraint
 
+from skelcsp.compiler._arrangement import check_scene
 from skelcsp.compiler._compile import CSPModel, build_model
 from skelcsp.compiler._constraints import PredicateConstraint
 from skelcsp.compiler._contract import checked
@@ -60,9 +61,11 @@ class CompiledProblem:
 def compile_skeleton(skeleton: str | Path | Skeleton | None = None, *, scene: str | Path | Scene | None = None,
                      domain: str | Path | LoadedDomain | None = None) -> CompiledProblem:
     """Load (defaults: the built-in example) and compile. Raises InputError on bad input,
-    a catalogue that breaks the backend contract included."""
+    a catalogue that breaks the backend contract and a scene that cannot exist
+    (:func:`check_scene`) included."""
     loaded = checked(domain if isinstance(domain, LoadedDomain) else load_domain(domain))
     scene_model = scene if isinstance(scene, Scene) else load_scene(scene)
     skel = skeleton if isinstance(skeleton, Skeleton) else load_skeleton(skeleton or builtin("examples/table2.yaml"))
     robots = load_robots(scene_model)
+    check_scene(scene_model, robots)
     return CompiledProblem(build_model(loaded, scene_model, skel, robots), scene_model, loaded)

@@ -60,8 +60,9 @@ def _validate(args) -> int:
             elif kind == "catalogue":
                 load_catalogue(path)
             elif kind == "scene":
-                from skelcsp.compiler import load_robots
-                load_robots(load_scene(path))
+                from skelcsp.compiler import check_scene, load_robots
+                scene = load_scene(path)
+                check_scene(scene, load_robots(scene))
             elif kind == "robot":
                 RobotDescription.from_yaml(path)
             else:
