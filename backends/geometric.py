@@ -87,6 +87,8 @@ class Options:
     joint_dense_step: float = 0.02   # re-check resolution of arm paths, rad (max joint)
     relation_tolerance: float = 1e-4  # pose relations (backed off, lifted, consistent), m and rad
     rest_tolerance: float = 0.005    # how far above a plane a resting object may float, m
+    path_budget: int | None = None   # counted planner budget per path query; accepted, not yet
+                                     # counted by the planners (path_timeout bounds a query)
 
 
 _MISSING = object()

@@ -9,7 +9,7 @@ The compiler never imports a simulator: :func:`check` takes any backend instance
 """
 
 from skelcsp.compiler._arrangement import check_scene, scene_problems
-from skelcsp.compiler._check import check
+from skelcsp.compiler._check import Progress, check
 from skelcsp.compiler._contract import load_catalogue, load_domain
 from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._problem import CompiledProblem, compile_skeleton
@@ -19,7 +19,7 @@ from skelcsp.compiler._sampling import PoseCandidate, placement_grid
 from skelcsp.compiler._solver import ORDERINGS, PRESETS, PROPAGATIONS, SolverOptions, options_from
 from skelcsp.compiler._verify import Disagreement, verify
 
-__all__ = ["compile_skeleton", "check", "verify", "CompiledProblem", "Result", "Disagreement",
+__all__ = ["compile_skeleton", "check", "Progress", "verify", "CompiledProblem", "Result", "Disagreement",
            "PoseCandidate", "placement_grid", "SolverOptions", "PRESETS", "ORDERINGS", "PROPAGATIONS",
            "options_from", "load_robots", "load_domain", "load_catalogue", "VerdictMemo", "check_scene",
            "scene_problems"]

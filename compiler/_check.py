@@ -3,21 +3,46 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass
 
 from skelcsp.compiler._explain import explain
 from skelcsp.compiler._problem import CompiledProblem
 from skelcsp.compiler._result import Result, describe_bindings, describe_domains, describe_failure
 from skelcsp.compiler._solver import SolverOptions
 
-__all__ = ["check"]
+__all__ = ["check", "Progress"]
 
 
-def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOptions()) -> Result:
+@dataclass(frozen=True)
+class Progress:
+    """Where a running check is: what :func:`check` hands its ``progress`` callback."""
+
+    seconds: float            # since the search started
+    nodes: int                # values tried
+    backtracks: int
+    pose_checks: int          # questions asked of the backend so far, by kind
+    path_checks: int
+    binding: Hashable | None  # the variable being bound (None: preprocessing)
+    asking: str               # the backend hook asked now
+
+
+def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOptions(), *,
+          progress: Callable[[Progress], None] | None = None) -> Result:
     """Solve a compiled skeleton on a backend instance (or a shared
-    :class:`~skelcsp.compiler.VerdictMemo` over one)."""
+    :class:`~skelcsp.compiler.VerdictMemo` over one). ``progress``, if given, is called
+    with a :class:`Progress` before every question the search asks the backend; it must
+    be quick (rate-limit any printing)."""
     problem, memo = compiled.csp(backend, options)
     solver = problem.getSolver()
     start = time.perf_counter()
+    if progress is not None:
+        def listen(kind: str, hook: str) -> None:
+            report = solver.report
+            progress(Progress(time.perf_counter() - start, report.nodes if report else 0,
+                              report.backtracks if report else 0, memo.calls["pose"], memo.calls["path"],
+                              report.binding if report else None, hook))
+        memo.listener = listen
     solution = problem.getSolution()
     report = solver.report
     seconds = time.perf_counter() - start

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 from skelcsp.backends.protocol import Verdict, World
 
@@ -38,6 +38,9 @@ class VerdictMemo:
         self.hits = 0
         #: kind -> seconds spent waiting for answers it passed on
         self.seconds: Counter = Counter()
+        #: called as ``listener(kind, hook)`` before each question this memo passes on
+        #: (progress displays); None: nobody listens
+        self.listener: Callable[[str, str], None] | None = None
 
     def child(self) -> "VerdictMemo":
         """A memo for one search that asks this one what it has not seen."""
@@ -52,6 +55,8 @@ class VerdictMemo:
         if found is not None:
             self.hits += 1
             return found
+        if self.listener is not None:
+            self.listener(kind, hook)
         start = time.perf_counter()
         if self._parent is not None:
             verdict = self._parent.ask(kind, hook, arguments, world)

@@ -154,6 +154,8 @@ class SolveReport:
     * ``removed``: var -> [(value, constraint)] dropped by preprocessing.
     * ``rejections``: var -> {constraint: number of values of var it rejected}, all stages.
     * ``failure``: a :class:`Wipeout` when infeasible.
+    * ``binding``: the variable the search is binding now; read while the search runs
+      (progress displays), None before the first.
     """
 
     status: str = "infeasible"
@@ -166,6 +168,7 @@ class SolveReport:
     removed: dict = field(default_factory=dict)
     rejections: dict = field(default_factory=dict)
     failure: Wipeout | None = None
+    binding: Hashable | None = None
 
 
 class FeasibilitySolver(Solver):
@@ -395,6 +398,7 @@ class _Search:
             return
         var = self._select()
         self.visited.setdefault(var, None)
+        self.report.binding = var
         rejected_here: dict[int, int] = {}
         went_deeper = False
         for i in self._alive(var):

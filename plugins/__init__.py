@@ -19,6 +19,7 @@ A third-party distribution registers in its own ``pyproject.toml``::
 from __future__ import annotations
 
 import contextlib
+import inspect
 from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
@@ -99,16 +100,25 @@ def load_robot(name: str):
 
 
 @contextlib.contextmanager
-def open_backend(name: str, scene, robots: dict, *, seed: int = 0, quiet_stdout: bool = False):
+def open_backend(name: str, scene, robots: dict, *, seed: int = 0, quiet_stdout: bool = False, **options):
     """A backend instance of plugin ``name`` on ``scene``, closed on leaving the block.
 
-    ``quiet_stdout`` sends what the engine prints from C while it loads and works
-    (PyBullet's build time, OMPL's log) to stderr, for commands whose stdout is JSON.
+    ``options`` are keywords of the backend's constructor (``path_budget`` for
+    :class:`~skelcsp.backends.geometric.GeometricBackend`); a backend that takes none of
+    them is a :class:`PluginError`. ``quiet_stdout`` sends what the engine prints from C
+    while it loads and works (PyBullet's build time, OMPL's log) to stderr, for commands
+    whose stdout is JSON.
     """
     from skelcsp.backends.stdio import stdout_to_stderr
 
+    cls = load_backend(name)
+    if options:
+        try:
+            inspect.signature(cls).bind(scene, robots, seed=seed, **options)
+        except TypeError as exc:
+            raise PluginError(f"backend {name!r} does not take {', '.join(map(repr, options))}: {exc}") from None
     with stdout_to_stderr(quiet_stdout):
-        backend = load_backend(name)(scene, robots, seed=seed)
+        backend = cls(scene, robots, seed=seed, **options)
         try:
             yield backend
         finally:

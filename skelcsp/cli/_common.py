@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 __all__ = ["EXIT_OK", "EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_TIMEOUT", "EXIT_BY_STATUS",
-           "add_inputs", "add_solver", "solver_options", "print_result"]
+           "add_inputs", "add_solver", "solver_options", "add_backend_options", "backend_options",
+           "print_result"]
 
 #: 0 feasible (or success), 1 infeasible, 2 bad input, 3 timeout.
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_TIMEOUT = 0, 1, 2, 3
@@ -46,6 +47,23 @@ def solver_options(args):
     if args.no_constraint_ordering:
         overrides["constraint_ordering"] = False
     return options_from(args.preset, **overrides)
+
+
+def add_backend_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--path-budget", type=int, metavar="N",
+                   help="the motion planner's budget per path query, counted in the backend's "
+                   "units (default: the backend's own)")
+
+
+def backend_options(args) -> dict:
+    """The backend constructor keywords that ``args`` ask for (only those given)."""
+    from skelcsp.schemas.errors import Diagnostic, InputError
+
+    if args.path_budget is None:
+        return {}
+    if args.path_budget < 1:
+        raise InputError([Diagnostic("--path-budget", None, None, "", f"expected at least 1, got {args.path_budget}")])
+    return {"path_budget": args.path_budget}
 
 
 def print_result(result, backend: str) -> None:

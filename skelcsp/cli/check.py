@@ -5,8 +5,9 @@ from __future__ import annotations
 import json
 
 from skelcsp.backends.stdio import stdout_to_stderr
-from skelcsp.cli._common import (EXIT_BY_STATUS, EXIT_INFEASIBLE, EXIT_OK, EXIT_TIMEOUT, add_inputs,
-                                 add_solver, print_result, solver_options)
+from skelcsp.cli._common import (EXIT_BY_STATUS, EXIT_INFEASIBLE, EXIT_OK, EXIT_TIMEOUT, add_backend_options,
+                                 add_inputs, add_solver, backend_options, print_result, solver_options)
+from skelcsp.cli._progress import progress_line
 
 __all__ = ["register"]
 
@@ -22,6 +23,8 @@ def register(sub) -> None:
     p.add_argument("--domains", action="store_true",
                    help="with --json: include every candidate and what preprocessing removed")
     p.add_argument("--png", metavar="FILE", help="also draw the result (see `skelcsp render`)")
+    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    add_backend_options(p)
     add_solver(p)
     p.set_defaults(run=_check)
 
@@ -32,6 +35,8 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timeout", type=float, default=None)
     p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    add_backend_options(p)
     add_solver(p)
     p.set_defaults(run=_verify)
 
@@ -45,11 +50,12 @@ def _check(args) -> int:
     from skelcsp.compiler import check, compile_skeleton
     from skelcsp.plugins import open_backend
 
-    options = solver_options(args)
+    options, extra = solver_options(args), backend_options(args)
     compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
     with stdout_to_stderr(args.json):
-        with open_backend(args.backend, compiled.scene, compiled.model.robots, seed=args.seed) as backend:
-            result = check(compiled, backend, options)
+        with open_backend(args.backend, compiled.scene, compiled.model.robots, seed=args.seed,
+                          **extra) as backend, progress_line(args.quiet) as progress:
+            result = check(compiled, backend, options, progress=progress)
         if args.png:
             from skelcsp.pictures.render import render_result
 
@@ -67,13 +73,14 @@ def _verify(args) -> int:
     from skelcsp.compiler import check, compile_skeleton, verify
     from skelcsp.plugins import open_backend
 
-    options = solver_options(args)
+    options, extra = solver_options(args), backend_options(args)
     compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
     with stdout_to_stderr(args.json), contextlib.ExitStack() as stack:
         backends = {name: stack.enter_context(open_backend(name, compiled.scene, compiled.model.robots,
-                                                           seed=args.seed))
+                                                           seed=args.seed, **extra))
                     for name in dict.fromkeys((args.backend, args.against))}
-        result = check(compiled, backends[args.backend], options)
+        with progress_line(args.quiet) as progress:
+            result = check(compiled, backends[args.backend], options, progress=progress)
         checked, disagreements = (verify(compiled, result.solution, backends)
                                   if result.status == "feasible" else (0, []))
     out = {"status": result.status, "solved_on": args.backend, "checked_on": args.against,

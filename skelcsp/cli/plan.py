@@ -11,7 +11,8 @@ import argparse
 import json
 import sys
 
-from skelcsp.cli._common import EXIT_BY_STATUS, add_solver, print_result, solver_options
+from skelcsp.cli._common import (EXIT_BY_STATUS, add_backend_options, add_solver, backend_options, print_result,
+                                 solver_options)
 from skelcsp.backends.stdio import stdout_to_stderr
 from skelcsp.schemas.errors import InputError, Diagnostic
 
@@ -38,6 +39,7 @@ def register(subparsers) -> None:
     p.add_argument("--planner-timeout", type=float, default=None, help="time limit per planner call, seconds")
     p.add_argument("--timeout", type=float, default=None, help="time limit per motion check, seconds")
     p.add_argument("--json", action="store_true", help="print the result as JSON only")
+    add_backend_options(p)
     add_solver(p)
     p.set_defaults(run=run)
 
@@ -56,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         loop = plan_and_check(args.domain, args.problem, scene=args.scene, mapping=args.mapping,
                               backend=args.backend, seed=args.seed, options=solver_options(args),
                               max_plans=args.max_plans, planner=args.planner,
-                              planner_timeout=args.planner_timeout,
+                              planner_timeout=args.planner_timeout, backend_options=backend_options(args),
                               on_attempt=None if args.json else _print_attempt)
     if args.json:
         print(json.dumps(loop.to_dict(), indent=2))

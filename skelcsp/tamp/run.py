@@ -12,12 +12,14 @@ __all__ = ["plan_and_check"]
 def plan_and_check(domain: str | Path, problem: str | Path, *, scene: str | Path | None = None,
                    mapping: str | Path | None = None, backend: str = "pybullet", seed: int = 0,
                    options=None, max_plans: int = 5, planner: str = "fast-downward-opt",
-                   planner_timeout: float | None = None, on_attempt=None):
+                   planner_timeout: float | None = None, backend_options: dict | None = None,
+                   on_attempt=None):
     """The whole loop from files: PDDL domain and problem, scene (default: the built-in
-    one), mapping (default: ``<domain>.mapping.yaml``). Returns a
+    one), mapping (default: ``<domain>.mapping.yaml``); ``backend_options`` are keywords
+    of the backend's constructor (``path_budget``). Returns a
     :class:`~skelcsp.tamp.loop.LoopResult`; raises InputError on bad input and
     PluginError without the ``planning`` extra or the backend."""
-    from skelcsp.compiler import load_robots, options_from
+    from skelcsp.compiler import check_scene, load_robots, options_from
     from skelcsp.plugins import open_backend
     from skelcsp.schemas.load import load_scene
     from skelcsp.tamp.loop import run_loop
@@ -35,12 +37,13 @@ def plan_and_check(domain: str | Path, problem: str | Path, *, scene: str | Path
     loaded = load_mapping(mapping_path)
     scene_model = load_scene(scene)
     robots = load_robots(scene_model)
+    check_scene(scene_model, robots)
     task = Task(domain, problem)
     names = {"robot": {r.lower() for r in scene_model.robots}, "object": {o.lower() for o in scene_model.objects},
              "plane": {p.lower() for p in scene_model.planes},
              "hand": {h.lower() for d in robots.values() for h in d.hands}}
     check_against_pddl(loaded, task, names)
-    with open_backend(backend, scene_model, robots, seed=seed) as instance:
+    with open_backend(backend, scene_model, robots, seed=seed, **(backend_options or {})) as instance:
         return run_loop(task, loaded, scene_model, robots, instance,
                         options if options is not None else options_from("paper", seed=seed),
                         max_plans=max_plans, planner=planner, planner_timeout=planner_timeout,

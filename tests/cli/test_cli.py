@@ -1,5 +1,6 @@
 """The command line: exit codes, clean --json, errors without tracebacks."""
 
+import io
 import json
 import subprocess
 import sys
@@ -68,3 +69,31 @@ def test_plugins_are_listed_with_their_origin(capsys):
     assert "pybullet" in out and "dart" in out and "from skelcsp" in out
     assert main(["robots"]) == 0
     assert "mobile-panda" in capsys.readouterr().out
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_the_progress_line_shows_only_on_a_terminal_and_not_when_quiet():
+    from skelcsp.cli._progress import progress_line
+    from skelcsp.compiler import Progress
+
+    with progress_line(stream=io.StringIO()) as show:
+        assert show is None
+    with progress_line(quiet=True, stream=_Terminal()) as show:
+        assert show is None
+    term = _Terminal()
+    with progress_line(stream=term, delay=0.0, interval=0.0) as show:
+        show(Progress(3.0, 12, 1, 40, 2, "Hgrasp", "graspable_hand_pose"))
+    out = term.getvalue()
+    assert "12 nodes, 1 backtracks, 40 pose + 2 path checks, binding Hgrasp (graspable_hand_pose)" in out
+    assert out.endswith("\r")  # erased when the check ends
+
+
+def test_path_budget_reaches_the_backend_and_must_be_positive(capsys):
+    assert main(["check", "--path-budget", "50", "--quiet"]) == 0
+    assert "verdict: FEASIBLE" in capsys.readouterr().out
+    assert main(["check", "--path-budget", "0"]) == 2
+    assert "--path-budget: expected at least 1, got 0" in capsys.readouterr().err

@@ -101,3 +101,17 @@ def test_held_object_travels_with_the_hand_in_checks():
     check(compiled, FakeBackend(compiled.scene, None, rules={"valid_base_path": record}))
     # first base move carries nothing, second carries object03 with the chosen grasp
     assert () in seen and any(h and h[0].obj == "object03" for h in seen)
+
+
+def test_progress_is_reported_before_every_backend_question():
+    compiled = compile_fake()
+    seen = []
+    result = check(compiled, FakeBackend(compiled.scene, None), progress=seen.append)
+    assert len(seen) == result.stats["pose_checks"] + result.stats["path_checks"]
+    # each report comes before its question: the counts so far, then one more
+    assert [p.pose_checks + p.path_checks for p in seen] == list(range(len(seen)))
+    assert seen[0].binding is None and seen[0].nodes == 0   # node consistency first
+    assert {p.binding for p in seen if p.nodes} <= set(compiled.model.variables)
+    nodes = [p.nodes for p in seen]
+    assert nodes == sorted(nodes) and nodes[-1] <= result.stats["nodes"]
+    assert {p.asking for p in seen} >= {"reachable_base_pose", "graspable_hand_pose", "valid_hand_path"}

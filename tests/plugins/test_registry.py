@@ -76,3 +76,31 @@ def test_a_robot_plugin_must_return_a_description(monkeypatch):
                         lambda group=None: eps if group == "skelcsp.robots" else real(group=group))
     with pytest.raises(PluginError, match="expected a RobotDescription"):
         load_robot("odd")
+
+
+def test_backend_options_reach_the_constructor(monkeypatch):
+    import skelcsp.plugins as plugins
+    from skelcsp.plugins import open_backend
+
+    seen = {}
+
+    class Takes:
+        def __init__(self, scene, robots, seed=0, path_budget=None):
+            seen["path_budget"] = path_budget
+
+        def close(self):
+            pass
+
+    class Refuses(Takes):
+        def __init__(self, scene, robots, seed=0):
+            pass
+
+    monkeypatch.setattr(plugins, "load_backend", {"takes": Takes, "refuses": Refuses}.get)
+    with open_backend("takes", None, {}, path_budget=7):
+        pass
+    assert seen == {"path_budget": 7}
+    with pytest.raises(PluginError, match="backend 'refuses' does not take 'path_budget'"):
+        with open_backend("refuses", None, {}, path_budget=7):
+            pass
+    with open_backend("refuses", None, {}):
+        pass
