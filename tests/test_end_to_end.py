@@ -1,5 +1,6 @@
 """End to end on the real PyBullet backend, through the command line."""
 
+import importlib.util
 import json
 import subprocess
 import sys
@@ -45,3 +46,19 @@ def test_obstacle_scene_o3_is_feasible_and_keeps_clear_of_obstacles():
     code, result, _ = check("--scene", str(EXAMPLES / "table2-O3.yaml"), str(EXAMPLES / "table2.yaml"))
     assert code == 0, result.get("reason")
     assert result["status"] == "feasible"
+
+
+def test_face_and_top_grasps_hold_on_both_backends(tmp_path):
+    # The built-in answer grasps object03 across two faces, and a top grasp carries it
+    # over too, on either engine: the new hand poses are plain targets for IK and planning.
+    scene = tmp_path / "scene.yaml"
+    scene.write_text((EXAMPLES / "table2-scene.yaml").read_text().replace(
+        "pose_ref: Oinit}", "pose_ref: Oinit, grasp: {types: [top]}}"))
+    backends = ["pybullet"] + (["dart"] if importlib.util.find_spec("dartpy") else [])
+    for backend in backends:
+        code, result, _ = check("--backend", backend)
+        assert code == 0 and result["bindings"]["Hgrasp"]["candidate"].startswith("side ")
+        code, result, _ = check("--backend", backend, "--scene", str(scene))
+        assert code == 0, (backend, result["reason"])
+        grasp = result["bindings"]["Hgrasp"]["candidate"]
+        assert grasp.startswith("top across ") and result["bindings"]["Hplace"]["candidate"] == grasp
