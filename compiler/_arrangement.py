@@ -142,27 +142,25 @@ def scene_problems(scene: Scene, robots: dict[str, RobotDescription]) -> list[Di
             if depth > OVERLAP_TOLERANCE:
                 problems.append(scene.diagnostic(a.loc, f"object {a.name} overlaps {b.what} {b.name} "
                                                  f"by {depth:.3f} m", "move one of them apart"))
-    for rname, robot in scene.robots.items():
-        desc = robots.get(rname)
-        if desc is None:
-            continue
-        x, y, yaw = robot.base
-        fp = _Footprint((x, y), (desc.base.size[0] / 2, desc.base.size[1] / 2), yaw)
+    feet = {r: _Footprint(robot.base[:2], (robots[r].base.size[0] / 2, robots[r].base.size[1] / 2), robot.base[2])
+            for r, robot in scene.robots.items() if r in robots}
+    for rname, fp in feet.items():
+        size = robots[rname].base.size
         for other in tables + obstacles + objects:
             depth = _penetration(fp, other.footprint)
             if depth > OVERLAP_TOLERANCE:
                 problems.append(scene.diagnostic(
                     ("robots", rname, "base"), f"robot {rname} starts in collision: its base "
-                    f"footprint ({desc.base.size[0]:.2f} x {desc.base.size[1]:.2f} m) overlaps "
-                    f"{other.what} {other.name} by {depth:.3f} m", "move the robot's base pose clear"))
-    names = list(scene.robots)
-    feet = {r: _Footprint(scene.robots[r].base[:2], (robots[r].base.size[0] / 2, robots[r].base.size[1] / 2),
-                          scene.robots[r].base[2]) for r in names if r in robots}
+                    f"footprint ({size[0]:.2f} x {size[1]:.2f} m) overlaps {other.what} {other.name} "
+                    f"by {depth:.3f} m", "move the robot's base pose clear"))
+    names = list(feet)
     for i, a in enumerate(names):
         for b in names[i + 1:]:
-            if a in feet and b in feet and _penetration(feet[a], feet[b]) > OVERLAP_TOLERANCE:
-                problems.append(scene.diagnostic(("robots", b, "base"),
-                                                 f"robot {b} starts in collision with robot {a}"))
+            depth = _penetration(feet[a], feet[b])
+            if depth > OVERLAP_TOLERANCE:
+                problems.append(scene.diagnostic(("robots", b, "base"), f"robot {b} starts in collision: "
+                                                 f"its base footprint overlaps robot {a}'s by {depth:.3f} m",
+                                                 "move the robot's base pose clear"))
     return problems
 
 

@@ -6,6 +6,8 @@ absolute world pose when ``anchor`` is None. The world pose is ``anchor * rel``.
 
 Conventions (see :mod:`skelcsp.schemas.robot`): a hand pose is the end-effector frame,
 z = approach direction, y = finger closing direction, origin between the fingertips.
+Grasps close on two opposite faces of a box, or on a cylinder from any angle; every hand
+pose of a pick or a put-down derives from the grasps of the object (docs/sampling.md).
 """
 
 from __future__ import annotations
@@ -70,7 +72,7 @@ def _frame(approach, closing, position) -> Pose:
     x = np.cross(y, z)
     m = np.eye(4)
     m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = x, y, z, position
-    return Pose.from_matrix(m.tolist())
+    return Pose.from_matrix(m)
 
 
 def _side(theta: float, rolled: bool, d: float, h: float) -> Pose:

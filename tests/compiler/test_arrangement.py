@@ -91,3 +91,10 @@ def test_check_and_validate_refuse_an_impossible_scene(tmp_path):
     scene = load_scene(path)
     with pytest.raises(InputError):
         check_scene(scene, load_robots(scene))
+
+
+def test_two_robots_starting_on_top_of_each_other(tmp_path):
+    text = SCENE.replace("robots:\n", "robots:\n  other: {plugin: mobile-panda, base: [0.3, 0.0, 0.0], pose_ref: B2,"
+                                      " hands: {gripper: {pose_ref: H2}}}\n", 1)
+    (p,) = problems_of(tmp_path, text)[0]
+    assert p.field == "robots.robot.base" and "overlaps robot other's by 0.200 m" in p.message
