@@ -8,6 +8,16 @@ pose hash equal: the solver memoizes predicate calls on their arguments.
 >>> b = a * Pose((1.0, 0.0, 0.0))
 >>> [round(v, 6) for v in b.xyz]
 [1.0, 1.0, 0.0]
+
+The functions beside :class:`Pose` are the rotation arithmetic every layer shares, written
+once: quaternion to matrix, the angle and axis-angle vector of a rotation, a yaw as a
+quaternion, an angle wrapped into [-pi, pi), and the height of an object resting on a
+plane.
+
+>>> round(rotation_angle(quat_matrix(yaw_quat(3.0))), 6)
+3.0
+>>> wrap_angle(math.pi) == -math.pi
+True
 """
 
 from __future__ import annotations
@@ -17,9 +27,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Pose"]
+__all__ = ["Pose", "quat_matrix", "yaw_quat", "rotation_angle", "rotation_vector", "wrap_angle",
+           "resting_height", "RESTING_CLEARANCE"]
 
 _DIGITS = 6
+
+#: How far above a plane's top an object rests, m. Without it a resting object would sit
+#: exactly on the contact boundary, where rounding (a Pose keeps 6 digits) decides
+#: whether it touches the plane; 1 mm is clearly free in both engines.
+RESTING_CLEARANCE = 0.001
 
 
 def _round(values) -> tuple[float, ...]:
@@ -50,7 +66,7 @@ class Pose:
     # -- constructors -------------------------------------------------------------
     @classmethod
     def from_xy_yaw(cls, x: float, y: float, yaw: float, z: float = 0.0) -> "Pose":
-        return cls((x, y, z), (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)))
+        return cls((x, y, z), yaw_quat(yaw))
 
     @classmethod
     def from_axis_angle(cls, axis, angle: float, xyz=(0.0, 0.0, 0.0)) -> "Pose":
@@ -71,14 +87,7 @@ class Pose:
         return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
     def rotation(self) -> np.ndarray:
-        x, y, z, w = self.quat
-        return np.array(
-            [
-                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-            ]
-        )
+        return quat_matrix(self.quat)
 
     def matrix(self) -> np.ndarray:
         m = np.eye(4)
@@ -100,11 +109,7 @@ class Pose:
     def distance(self, other: "Pose") -> tuple[float, float]:
         """Translation (m) and rotation (rad) between two poses."""
         dt = float(np.linalg.norm(np.subtract(self.xyz, other.xyz)))
-        a = np.asarray(self.quat) / np.linalg.norm(self.quat)
-        b = np.asarray(other.quat) / np.linalg.norm(other.quat)
-        # The chord form stays accurate near zero, where acos of a dot product does not.
-        chord = min(float(np.linalg.norm(a - b)), float(np.linalg.norm(a + b)))
-        return dt, 4 * math.asin(min(1.0, chord / 2))
+        return dt, rotation_angle(self.rotation().T @ other.rotation())
 
     def to_dict(self) -> dict:
         return {"xyz": list(self.xyz), "quat": list(self.quat)}
@@ -125,3 +130,68 @@ def _quat_from_rotation(r: np.ndarray) -> tuple[float, float, float, float]:
         return ((r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s)
     s = math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1]) * 2
     return ((r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s, (r[1, 0] - r[0, 1]) / s)
+
+
+def quat_matrix(q) -> np.ndarray:
+    """The 3x3 rotation matrix of the quaternion ``q = (x, y, z, w)``.
+
+    ``q`` is normalised first: a :class:`Pose` keeps its quaternion rounded to 6 digits,
+    so its length is off 1 by up to ~1e-6, and the matrix of an unnormalised quaternion
+    is not quite a rotation (DART rejects such a transform).
+    """
+    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def yaw_quat(yaw: float) -> tuple[float, float, float, float]:
+    """The quaternion ``(x, y, z, w)`` of a rotation by ``yaw`` about world z."""
+    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def rotation_angle(r) -> float:
+    """The angle (rad, in [0, pi]) of the rotation matrix ``r``; of ``a.T @ b``, the
+    angle between two orientations.
+
+    From both the sine and the cosine: ``acos`` of the trace alone loses half the digits
+    near 0 (a 1e-8 rad rotation comes out as 0 or 1.5e-8), where the relation checks
+    compare against 1e-4.
+    """
+    r = np.asarray(r, dtype=float)
+    s = float(np.linalg.norm([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])) / 2
+    c = (float(np.trace(r)) - 1) / 2
+    return math.atan2(s, c)
+
+
+def rotation_vector(r) -> np.ndarray:
+    """The axis-angle vector (unit axis times angle) of the rotation matrix ``r``; at a
+    half turn, where the skew part vanishes, the axis is r's eigenvector for eigenvalue 1."""
+    r = np.asarray(r, dtype=float)
+    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    angle = rotation_angle(r)
+    s = float(np.linalg.norm(v))
+    if s < 1e-9:
+        if angle < 1e-6:
+            return np.zeros(3)
+        w, vecs = np.linalg.eigh((r + r.T) / 2)
+        return vecs[:, int(np.argmax(w))] * angle
+    return v / s * angle
+
+
+def wrap_angle(a: float) -> float:
+    """``a`` moved by whole turns into [-pi, pi).
+
+    The interval is OMPL's for an SE(2) yaw (pi itself is out of its bounds). The float
+    arithmetic can land on pi for an ``a`` just below -pi; that is folded too.
+    """
+    w = (a + math.pi) % (2 * math.pi) - math.pi
+    return -math.pi if w >= math.pi else w
+
+
+def resting_height(top: float, height: float) -> float:
+    """The centre height of an upright object ``height`` tall resting on a plane whose
+    top is at ``top``: :data:`RESTING_CLEARANCE` above it."""
+    return top + height / 2 + RESTING_CLEARANCE
