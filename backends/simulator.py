@@ -5,55 +5,112 @@ The built-in backends share one implementation of the predicates
 PyBullet and DART each provide a :class:`Simulator`. A third-party backend may do the
 same, or implement :class:`skelcsp.backends.protocol.Backend` directly.
 
+A simulator declares that it conforms by subclassing :class:`Simulator` (as both built-in
+ones do); it then inherits the defaults of the optional parts below. Every method without
+a default must be implemented. The optional capabilities are:
+
+* :attr:`Simulator.single_descent_ik` -- ``solve_ik(..., restarts=0)`` runs exactly one
+  descent, from the arm's current configuration. :class:`GeometricBackend` then runs the
+  restarts itself (seeded, with each solution's self-collisions checked between
+  attempts) and offers straight Cartesian lines to the path planner. Without it,
+  ``solve_ik`` is called with its own restarts.
+* :attr:`Simulator.skips_self_collisions` -- ``collisions(..., self_collisions=False)``
+  leaves out the pairs within one robot, for motions that cannot change them (a base move
+  with the arms tucked); a simulator can answer that faster. Without it, every query
+  counts them.
+* :meth:`Simulator.set_object_relative` -- a held object placed relative to the end
+  effector; the default composes :meth:`end_effector` and :meth:`set_object_pose`.
+
 Names: every collision body is named. Scene bodies keep their scene names (``table01``,
-``object03``, ``box1``); robot links are ``"<robot>/<link>"`` (``"r1/panda_hand"``).
+``object03``, ``box1``); robot links are ``"<robot>/<link>"`` (``"r1/panda_hand"``), a
+base box ``"<robot>/base"``.
+
+The shared tests every simulator passes are
+:class:`skelcsp.plugins.testing.SimulatorContract`.
 """
 
 from __future__ import annotations
 
-from typing import Protocol, Sequence
+from abc import abstractmethod
+from typing import ClassVar, Protocol, Sequence, runtime_checkable
 
 from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
 
+__all__ = ["Simulator", "Config"]
+
+#: An arm configuration: one value per arm joint, in the description's order.
 Config = tuple[float, ...]
 
 
+@runtime_checkable
 class Simulator(Protocol):
+    """The primitives :class:`~skelcsp.backends.geometric.GeometricBackend` asks of a
+    physics engine. Constructed without arguments, then :meth:`load`-ed."""
+
+    #: ``solve_ik(..., restarts=0)`` is one descent from the current configuration.
+    single_descent_ik: ClassVar[bool] = False
+    #: ``collisions(..., self_collisions=False)`` leaves out each robot's own pairs.
+    skips_self_collisions: ClassVar[bool] = False
+
+    @abstractmethod
     def load(self, scene: Scene, robots: dict[str, RobotDescription]) -> None:
         """Build the scene: planes (top and legs as boxes), objects, obstacles, robots
         at their initial poses with arms tucked and grippers open."""
 
+    @abstractmethod
     def close(self) -> None:
         """Free the engine. Idempotent."""
 
     # -- robot state --------------------------------------------------------------
+    @abstractmethod
     def set_base(self, robot: str, base: Pose) -> None:
         """Put the robot's base frame (on the floor) at ``base``."""
 
+    @abstractmethod
     def set_arm(self, robot: str, hand: str, q: Sequence[float]) -> None:
         """Set the hand's arm joints (in the description's order)."""
 
+    @abstractmethod
     def arm_limits(self, robot: str, hand: str) -> list[tuple[float, float]]:
         """Joint limits of the hand's arm joints."""
 
+    @abstractmethod
     def end_effector(self, robot: str, hand: str) -> Pose:
         """World pose of the hand's end-effector frame (forward kinematics)."""
 
-    def solve_ik(self, robot: str, hand: str, target: Pose, rng) -> Config | None:
+    @abstractmethod
+    def solve_ik(self, robot: str, hand: str, target: Pose, rng, restarts: int = 10) -> Config | None:
         """An arm configuration putting the end effector at ``target`` (world) with the
         base where it is now, moving only the hand's arm joints, within joint limits,
         verified by forward kinematics to 1 mm and 0.01 rad; None if none found.
-        ``rng`` is a ``random.Random`` for restarts. Leaves the arm at the solution."""
+
+        The first descent starts from the arm's current configuration; ``restarts``
+        more start from configurations drawn from ``rng`` (a ``random.Random``). Leaves
+        the arm at the solution, or where it was when there is none."""
 
     # -- world state --------------------------------------------------------------
-    def set_object_pose(self, name: str, pose: Pose) -> None:
-        """Move a movable object (its centre) to ``pose``."""
+    @abstractmethod
+    def set_object_pose(self, name: str, pose: Pose | None) -> None:
+        """Move a movable object (its centre) to ``pose``; None parks it out of the
+        world (where it touches nothing)."""
 
+    def set_object_relative(self, name: str, robot: str, hand: str, rel: Pose) -> None:
+        """Move a movable object to the end effector's pose times ``rel`` (the object
+        in the end-effector frame): a held object riding with its hand, asked in a
+        planner's inner loop. A simulator may do it without building Poses."""
+        self.set_object_pose(name, self.end_effector(robot, hand) * rel)
+
+    @abstractmethod
     def collisions(self, bodies: Sequence[str] | None = None, margin: float = 0.0,
-                   ignore: frozenset[frozenset[str]] = frozenset()) -> list[tuple[str, str]]:
+                   ignore: frozenset[frozenset[str]] = frozenset(),
+                   self_collisions: bool = True) -> list[tuple[str, str]]:
         """Named pairs closer than ``margin`` (touching or penetrating when 0), among
         pairs that involve at least one of ``bodies`` (robot names count for all their
-        links; None: every pair). Self-collisions of a robot count, except the pairs its
-        description allows and adjacent links. Pairs in ``ignore`` are skipped."""
+        links; None: every pair), each as ``(a, b)`` with ``a < b``, sorted.
+        Self-collisions of a robot count, except the pairs its description allows and
+        adjacent links (:func:`skelcsp.backends.robot_model.allowed_self_collisions`);
+        they are checked for contact only, whatever the margin. Pairs in ``ignore`` are
+        skipped. ``self_collisions=False`` is asked only of a simulator that declares
+        :attr:`skips_self_collisions`."""

@@ -15,7 +15,7 @@ checking: no :class:`dartpy.simulation.World` is stepped, so there is none at al
   and IK controls the tool point (see :meth:`DartSimulator._make_hand`).
 
 Collision checking uses DART's FCL detector (the Bullet detector inside DART is about 60x
-slower, see NOTES). FCL treats meshes as triangle soups: they are *hollow*, unlike
+slower, see docs/backends.md). FCL treats meshes as triangle soups: they are *hollow*, unlike
 PyBullet's convex hulls, so a body entirely inside a link mesh does not collide with it.
 Boxes and cylinders are FCL primitives and solid.
 
@@ -40,18 +40,18 @@ from typing import Iterator, Sequence
 import dartpy as dart
 import numpy as np
 
+from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
+from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
+from skelcsp.backends.simulator import Simulator
 from skelcsp.schemas.errors import did_you_mean
-from skelcsp.schemas.geometry import Pose
-from skelcsp.backends.robot_files import allowed_pairs, missing_meshes, resolve_urdf
+from skelcsp.schemas.geometry import Pose, quat_matrix, rotation_angle, wrap_angle
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
-__all__ = ["DartSimulator", "resolve_urdf"]
+__all__ = ["DartSimulator"]
 
 Config = tuple[float, ...]
 
-#: Name of the body carrying the base's collision box ("<robot>/base").
-BASE_LINK = "base"
 #: Table legs: side of the square section and inset from the top's corners, m (the
 #: same as the PyBullet backend's, so both check the same tables).
 LEG_SIDE = 0.04
@@ -103,13 +103,8 @@ def _pose_matrix(pose: Pose) -> np.ndarray:
     silently stays where it was; measured: 79 of 200 random base poses. Renormalising
     the quaternion first gives a rotation DART accepts.
     """
-    x, y, z, w = np.asarray(pose.quat, dtype=float) / np.linalg.norm(pose.quat)
     m = np.eye(4)
-    m[:3, :3] = [
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ]
+    m[:3, :3] = quat_matrix(pose.quat)
     m[:3, 3] = pose.xyz
     return m
 
@@ -120,11 +115,6 @@ def _xyz_yaw(x: float, y: float, z: float, yaw: float = 0.0) -> np.ndarray:
     m[:2, :2] = [[c, -s], [s, c]]
     m[:3, 3] = (x, y, z)
     return m
-
-
-def _rotation_error(a: np.ndarray, b: np.ndarray) -> float:
-    cos = (np.trace(a.T @ b) - 1.0) / 2.0
-    return math.acos(max(-1.0, min(1.0, cos)))
 
 
 @contextlib.contextmanager
@@ -146,17 +136,14 @@ def _quiet_stderr() -> Iterator[None]:
         os.close(devnull)
 
 
-def _collision_only(urdf: Path) -> tuple[str, dict[str, int]]:
-    """The URDF text without ``<visual>`` elements, and the number of collision
-    elements per link. Nothing here renders, and the visual meshes are most of the
-    parse time (0.33 s against 0.03 s for the Panda)."""
+def _without_visuals(urdf: Path) -> str:
+    """The URDF text without ``<visual>`` elements: nothing here renders, and the visual
+    meshes are most of the parse time (0.33 s against 0.03 s for the Panda)."""
     tree = ET.parse(urdf)
-    collisions: dict[str, int] = {}
     for link in tree.getroot().iter("link"):
         for visual in link.findall("visual"):
             link.remove(visual)
-        collisions[link.get("name")] = len(link.findall("collision"))
-    return ET.tostring(tree.getroot(), encoding="unicode"), collisions
+    return ET.tostring(tree.getroot(), encoding="unicode")
 
 
 # -- the model --------------------------------------------------------------------------
@@ -194,7 +181,6 @@ class _Robot:
     base_joint: object
     hands: dict[str, _Hand] = field(default_factory=dict)
     links: dict[str, object] = field(default_factory=dict)
-    parent: dict[str, str] = field(default_factory=dict)            # link -> parent link
 
 
 @dataclass
@@ -210,7 +196,7 @@ class _Proxies:
     unit_of_frame: dict[int, int]  # id() of a proxy node -> unit index
 
 
-class DartSimulator:
+class DartSimulator(Simulator):
     """The :class:`~skelcsp.backends.simulator.Simulator` primitives on dartpy.
 
     ``ik_iterations`` bounds the gradient steps of each IK solve (the number of
@@ -218,6 +204,8 @@ class DartSimulator:
     """
 
     name = "dart"
+    single_descent_ik = True
+    skips_self_collisions = True
 
     def __init__(self, *, ik_iterations: int = 150):
         if ik_iterations < 1:
@@ -349,7 +337,9 @@ class DartSimulator:
         if name in self._bodies or name in self._robots:
             raise ValueError(f"two scene bodies are named {name!r}")
         urdf, package_dirs = resolve_urdf(desc.urdf, desc.source)
-        text, collision_counts = _collision_only(urdf)
+        text = _without_visuals(urdf)
+        tree = LinkTree.from_urdf(urdf)
+        collision_counts = tree.collisions
         if BASE_LINK in collision_counts:
             raise ValueError(f"{urdf} has a link named {BASE_LINK!r}, the name of the base box")
         loader = dart.utils.DartLoader()
@@ -385,15 +375,10 @@ class DartSimulator:
         root_joint.setTransformFromParentBodyNode(_iso(_xyz_yaw(*desc.base.mount, desc.base.mount_yaw)))
 
         robot = _Robot(name, skeleton, base_joint)
-        for link in desc.ignore_links:
-            if link not in collision_counts:
-                raise KeyError(f"robot {desc.name!r}: ignore_links names unknown link {link!r}: "
-                               f"{did_you_mean(link, collision_counts)}")
+        allowed = allowed_self_collisions(desc, tree)
         for i in range(skeleton.getNumBodyNodes()):
             body = skeleton.getBodyNode(i)
             robot.links[body.getName()] = body
-            if body.getParentBodyNode() is not None:
-                robot.parent[body.getName()] = body.getParentBodyNode().getName()
             if body.getName() in desc.ignore_links:
                 # Out of every collision group: its shapes are never registered as units.
                 for shape in body.getShapeNodes():
@@ -413,46 +398,10 @@ class DartSimulator:
                 self._add_unit(f"{name}/{body.getName()}", name, shape)
 
         skeleton.enableSelfCollisionCheck()
+        # DART's own adjacency check knows only parent links; the pairs to skip come from
+        # robot_model (the same in every engine) and are blacklisted.
         skeleton.disableAdjacentBodyCheck()
-        # Adjacent links never count: a link and its nearest ancestor that has collision
-        # geometry. DART's own adjacency check looks at the parent only, and the Panda's
-        # link7 and hand are joined through the shapeless link8 (as in the PyBullet
-        # backend).
-        shaped = {n for n, b in robot.links.items()
-                  if any(s.hasCollisionAspect() for s in b.getShapeNodes())}
-        for link in shaped:
-            up = robot.parent.get(link)
-            while up is not None and up not in shaped:
-                up = robot.parent.get(up)
-            if up is not None:
-                self._filter.addBodyNodePairToBlackList(robot.links[link], robot.links[up])
-        # Links that no hand's arm joint moves relative to each other never change their
-        # contact: their pairs are not checked (as in the PyBullet backend).
-        moving = {j for h in desc.hands.values() for j in h.arm_joints}
-        group = {link: link for link in robot.links}
-
-        def root(link: str) -> str:
-            while group[link] != link:
-                link = group[link]
-            return link
-
-        for link, body in robot.links.items():
-            up = robot.parent.get(link)
-            if up is not None and body.getParentJoint().getName() not in moving:
-                group[root(link)] = root(up)
-        rigid: dict[str, list[str]] = {}
-        for link in robot.links:
-            if link in shaped:
-                rigid.setdefault(root(link), []).append(link)
-        for links in rigid.values():
-            for i, a in enumerate(links):
-                for b in links[i + 1:]:
-                    self._filter.addBodyNodePairToBlackList(robot.links[a], robot.links[b])
-        explicit, from_srdf = allowed_pairs(desc)
-        for a, b in explicit:
-            self._filter.addBodyNodePairToBlackList(self._link(robot, a), self._link(robot, b))
-        for a, b in from_srdf:
-            # An SRDF may name links this URDF lacks: those can never touch anything.
+        for a, b in map(tuple, allowed):
             if a in robot.links and b in robot.links:
                 self._filter.addBodyNodePairToBlackList(robot.links[a], robot.links[b])
 
@@ -621,7 +570,7 @@ class DartSimulator:
             q = r.skeleton.getPositions(h.dofs)
             if not all(math.isfinite(v) for v in q):
                 continue
-            wrapped = [v if bounded else math.remainder(v, 2 * math.pi)
+            wrapped = [v if bounded else wrap_angle(v)
                        for v, bounded in zip(q, h.bounded)]
             if not all(lo - 1e-9 <= v <= hi + 1e-9 for v, (lo, hi), bounded
                        in zip(wrapped, h.limits, h.bounded) if bounded):
@@ -629,7 +578,7 @@ class DartSimulator:
             r.skeleton.setPositions(h.dofs, np.asarray(wrapped, dtype=float))
             reached = self._ee_matrix(h)
             if (np.linalg.norm(reached[:3, 3] - goal[:3, 3]) <= tolerance[0]
-                    and _rotation_error(reached[:3, :3], goal[:3, :3]) <= tolerance[1]):
+                    and rotation_angle(reached[:3, :3].T @ goal[:3, :3]) <= tolerance[1]):
                 return tuple(float(v) for v in wrapped)
         r.skeleton.setPositions(h.dofs, start)
         return None

@@ -22,9 +22,11 @@ from typing import Sequence
 
 import numpy as np
 
+from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
+from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
+from skelcsp.backends.simulator import Simulator
 from skelcsp.schemas.errors import did_you_mean
-from skelcsp.schemas.geometry import Pose
-from skelcsp.backends.robot_files import allowed_pairs, missing_meshes, resolve_urdf
+from skelcsp.schemas.geometry import Pose, quat_matrix, rotation_vector, yaw_quat
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
@@ -68,9 +70,9 @@ def import_pybullet():
     """Import pybullet with file descriptors 1 and 2 pointed at /dev/null.
 
     pybullet's C extension prints "pybullet build time: ..." with C stdio when it is
-    imported (NOTES say stdout; the 3.2.7 wheel here writes it to stderr). ``--json``
-    needs a clean stdout and a CLI user needs no noise, so the import runs with both fds
-    redirected. A failing import still raises its ImportError.
+    imported (to stdout or stderr, depending on the build; see docs/backends.md).
+    ``--json`` needs a clean stdout and a CLI user needs no noise, so the import runs
+    with both fds redirected. A failing import still raises its ImportError.
     """
     global _pb
     if _pb is not None:
@@ -79,12 +81,6 @@ def import_pybullet():
         import pybullet
     _pb = pybullet
     return _pb
-
-
-def _pybullet_data() -> Path:
-    import pybullet_data
-
-    return Path(pybullet_data.getDataPath())
 
 
 # Objects parked while held elsewhere or absent from the world: far below the floor and
@@ -131,8 +127,11 @@ class _Robot:
     ignored: set[str] = field(default_factory=set)   # names of links out of every check
 
 
-class PyBulletSimulator:
+class PyBulletSimulator(Simulator):
     """Scene, robots and collision queries in one PyBullet DIRECT client."""
+
+    single_descent_ik = True
+    skips_self_collisions = True
 
     def __init__(self, visual: bool = False) -> None:
         """``visual=True`` also loads the URDFs' visual meshes (for pictures)."""
@@ -167,11 +166,11 @@ class PyBulletSimulator:
             uid = self._body(body, mass=1.0)
             self._add(name, uid)
             self._park[name] = (1000.0 + 10.0 * i, 1000.0, _PARK_Z)
-            self.set_object_pose(name, Pose(scene.body_center(name), _yaw_quat(body.yaw)))
+            self.set_object_pose(name, Pose(scene.body_center(name), yaw_quat(body.yaw)))
         for name, body in scene.obstacles.items():
             uid = self._body(body, mass=0.0)
             self._add(name, uid)
-            pb.resetBasePositionAndOrientation(uid, scene.body_center(name), _yaw_quat(body.yaw),
+            pb.resetBasePositionAndOrientation(uid, scene.body_center(name), yaw_quat(body.yaw),
                                                physicsClientId=cid)
         for rname, rscene in scene.robots.items():
             self._load_robot(rname, robots[rname])
@@ -202,7 +201,7 @@ class PyBulletSimulator:
         col = pb.createCollisionShapeArray([pb.GEOM_BOX] * len(halves), halfExtents=halves,
                                            collisionFramePositions=frames, physicsClientId=cid)
         return pb.createMultiBody(0.0, col, -1, [plane.center[0], plane.center[1], 0.0],
-                                  _yaw_quat(plane.yaw), physicsClientId=cid)
+                                  yaw_quat(plane.yaw), physicsClientId=cid)
 
     def _body(self, body: Body, mass: float) -> int:
         pb, cid = self._pb, self._client
@@ -254,9 +253,10 @@ class PyBulletSimulator:
         # and Bullet skips static-static pairs, so the arm's root would never be reported
         # touching a table or an obstacle. The simulation is never stepped, so a free base
         # stays where it is put. URDF_USE_SELF_COLLISION checks every non-parent link pair;
-        # the pairs that touch by design are filtered by name (NOTES: the EXCLUDE_ALL_PARENTS
-        # flag would leave only finger-finger checked). The loader prints a warning line
-        # per link without inertia (dozens on a PR2): silenced, with the fds.
+        # the pairs that touch by design are filtered by name (the EXCLUDE_ALL_PARENTS
+        # flag would leave only finger-finger checked, see docs/backends.md). The loader
+        # prints a warning line per link without inertia (dozens on a PR2): silenced,
+        # with the fds.
         try:
             with _quiet_fds():
                 uid = pb.loadURDF(str(load), useFixedBase=False, flags=pb.URDF_USE_SELF_COLLISION,
@@ -280,13 +280,12 @@ class PyBulletSimulator:
         pb, cid = self._pb, self._client
         uid, path = self._load_urdf(desc)
         # resetBasePositionAndOrientation places the root's centre of mass, not its URDF
-        # frame (NOTES: 5 cm on the Panda); remember the offset to compose with.
+        # frame (5 cm off on the Panda); remember the offset to compose with.
         com = pb.getDynamicsInfo(uid, -1, physicsClientId=cid)[3:5]
         root_name = pb.getBodyInfo(uid, physicsClientId=cid)[0].decode()
         link_names = {-1: f"{rname}/{root_name}"}
         by_link: dict[str, int] = {root_name: -1}
         by_joint: dict[str, int] = {}
-        parent: dict[int, int] = {}
         has_shape: dict[int, bool] = {}
         n = pb.getNumJoints(uid, physicsClientId=cid)
         for j in range(n):
@@ -295,12 +294,12 @@ class PyBulletSimulator:
             link_names[j] = f"{rname}/{lname}"
             by_link[lname] = j
             by_joint[info[1].decode()] = j
-            parent[j] = info[16]
         for link in range(-1, n):
             has_shape[link] = bool(pb.getCollisionShapeData(uid, link, physicsClientId=cid))
         # A mesh PyBullet cannot find or read leaves its link without collision geometry,
         # with only a warning (silenced above): say so rather than check against nothing.
-        lost = [name for name, count in _collision_counts(path).items()
+        tree = LinkTree.from_urdf(path)
+        lost = [name for name, count in tree.collisions.items()
                 if count and name in by_link and not has_shape[by_link[name]]]
         if lost:
             raise FileNotFoundError(
@@ -308,11 +307,9 @@ class PyBulletSimulator:
                 f"{' ...' if len(lost) > 5 else ''} (a mesh file is missing or in a format it "
                 f"cannot read; package folders: "
                 f"{', '.join(f'{k}={v}' for k, v in resolve_urdf(desc.urdf, desc.source)[1].items()) or 'none'})")
+        allowed = allowed_self_collisions(desc, tree)
         ignored: set[str] = set()
         for name in desc.ignore_links:
-            if name not in by_link:
-                raise ValueError(f"robot {desc.name!r}: ignore_links names unknown link {name!r}: "
-                                 f"{did_you_mean(name, by_link)}")
             # Out of the broadphase (no contacts, no cost) and, for distance queries,
             # which do not read the filter, out of every pair by name.
             pb.setCollisionFilterGroupMask(uid, by_link[name], 0, 0, physicsClientId=cid)
@@ -327,59 +324,18 @@ class PyBulletSimulator:
             # A mass for the same reason as the objects: a static base box would never be
             # reported touching a static table.
             box_uid = pb.createMultiBody(1.0, col, -1, [0.0, 0.0, half[2]], physicsClientId=cid)
-        robot = _Robot(rname, desc, uid, box_uid, com, link_names, ignored=ignored)
+        robot = _Robot(rname, desc, uid, box_uid, com, link_names, ignored=ignored,
+                       allowed={frozenset(f"{rname}/{link}" for link in pair) for pair in allowed})
         for link, full in link_names.items():
             self._names[(uid, link)] = full
         self._owner[uid] = rname
         self._env_uids.append(uid)
         self._links[uid] = [link for link in range(-1, n) if has_shape[link]]
         if box_uid is not None:
-            self._names[(box_uid, -1)] = f"{rname}/base"
+            self._names[(box_uid, -1)] = f"{rname}/{BASE_LINK}"
             self._owner[box_uid] = rname
             self._env_uids.append(box_uid)
             self._links[box_uid] = [-1]
-            robot.allowed.add(frozenset({f"{rname}/base", link_names[-1]}))
-        # Adjacent links never count: a link and its nearest ancestor that has collision
-        # geometry (the Panda's link7 and hand are joined through the shapeless link8).
-        for link in range(n):
-            if not has_shape[link]:
-                continue
-            up = parent[link]
-            while up != -1 and not has_shape[up]:
-                up = parent[up]
-            robot.allowed.add(frozenset({link_names[link], link_names[up]}))
-        # Links that no hand's arm joint moves relative to each other (a PR2's base, torso
-        # and head; a gripper's palm and its fingers, held open) never change their
-        # contact, so their pairs are not checked: a pair touching there would touch in
-        # every check, a pair apart never touches.
-        moving = {by_joint[j] for h in desc.hands.values() for j in h.arm_joints if j in by_joint}
-        group = {link: link for link in range(-1, n)}
-
-        def root(link: int) -> int:
-            while group[link] != link:
-                link = group[link]
-            return link
-
-        for j in range(n):
-            if j not in moving:
-                group[root(j)] = root(parent[j])
-        rigid: dict[int, list[int]] = {}
-        for link in range(-1, n):
-            if has_shape[link]:
-                rigid.setdefault(root(link), []).append(link)
-        for links in rigid.values():
-            for i, a in enumerate(links):
-                for b in links[i + 1:]:
-                    robot.allowed.add(frozenset({link_names[a], link_names[b]}))
-        explicit, from_srdf = allowed_pairs(desc)
-        for a, b in explicit:
-            for x in (a, b):
-                if x != "base" and x not in by_link:
-                    raise ValueError(f"robot {desc.name!r}: allowed_collisions names unknown link {x!r}: "
-                                     f"{did_you_mean(x, by_link)}")
-            robot.allowed.add(frozenset({f"{rname}/{a}", f"{rname}/{b}"}))
-        for a, b in from_srdf:
-            robot.allowed.add(frozenset({f"{rname}/{a}", f"{rname}/{b}"}))
         for jname, value in desc.fixed_joints.items():
             if jname not in by_joint:
                 raise ValueError(f"robot {desc.name!r}: fixed joint {jname!r} is not in the URDF: "
@@ -453,7 +409,7 @@ class PyBulletSimulator:
         if r.box_uid is not None:
             p, q = pb.multiplyTransforms(base.xyz, base.quat, (0.0, 0.0, b.size[2] / 2), (0, 0, 0, 1))
             pb.resetBasePositionAndOrientation(r.box_uid, p, q, physicsClientId=cid)
-        p, q = pb.multiplyTransforms(base.xyz, base.quat, b.mount, _yaw_quat(b.mount_yaw))
+        p, q = pb.multiplyTransforms(base.xyz, base.quat, b.mount, yaw_quat(b.mount_yaw))
         p, q = pb.multiplyTransforms(p, q, r.com_offset[0], r.com_offset[1])
         pb.resetBasePositionAndOrientation(r.arm_uid, p, q, physicsClientId=cid)
 
@@ -483,12 +439,6 @@ class PyBulletSimulator:
             return s[4], s[5]
         return self._pb.multiplyTransforms(s[4], s[5], arm.tool[0], arm.tool[1])
 
-    def arm_config(self, robot: str, hand: str) -> tuple[float, ...]:
-        """The hand's arm joints as they are now."""
-        r = self._robots[robot]
-        states = self._pb.getJointStates(r.arm_uid, r.arms[hand].joints, physicsClientId=self._client)
-        return tuple(s[0] for s in states)
-
     def solve_ik(self, robot: str, hand: str, target: Pose, rng, restarts: int = 10,
                  tolerance: tuple[float, float] = (1e-3, 1e-2)):
         """An arm configuration putting the end effector at ``target`` (world), moving only
@@ -502,7 +452,7 @@ class PyBulletSimulator:
         Each attempt takes PyBullet's ``calculateInverseKinematics`` (C++, about 10 us a
         call) as a proposal, wraps it into the joint limits, and finishes with damped least
         squares on the geometric Jacobian of the arm joints alone. The proposal alone is
-        not enough (NOTES: 0 % within 1 mm / 0.01 rad): it ignores joint limits and moves
+        not enough (none within 1 mm / 0.01 rad, see docs/backends.md): it ignores joint limits and moves
         every movable joint of the body (on a PR2 the torso and the other arm), so only
         its arm joints are kept and the polish decides.
         """
@@ -554,14 +504,14 @@ class PyBulletSimulator:
             states = pb.getLinkStates(uid, query, computeForwardKinematics=True, physicsClientId=cid)
             ee = states[-1]
             p = np.asarray(ee[4])
-            rot = _rotation(ee[5])
+            rot = quat_matrix(ee[5])
             if arm.tool is not None:
                 # The tool frame: the Jacobian below is taken at its origin, and its
                 # angular part is the same for every frame of the link.
                 p = p + rot @ np.asarray(arm.tool[0])
                 rot = rot @ arm.tool_r
             ep = tp - p
-            er = _rotation_error(rot, tr)
+            er = rotation_vector(tr @ rot.T)    # world frame, rotating rot onto tr
             npos, nrot = float(np.linalg.norm(ep)), float(np.linalg.norm(er))
             if npos < tol[0] and nrot < tol[1]:
                 return q
@@ -752,36 +702,53 @@ class PyBulletSimulator:
             return
         found.add((na, nb) if na < nb else (nb, na))
 
-    # -- extras used by the PyBullet backend ------------------------------------------------
+    # -- beyond the protocol: tests, pictures, benchmarks ----------------------------------
     def robot_names(self, robot: str) -> list[str]:
         """Names of the robot's collision bodies."""
         r = self._robots[robot]
         # Links with collision geometry only (an ignored link has none here).
         out = [r.link_names[link] for link in self._links[r.arm_uid]]
         if r.box_uid is not None:
-            out.append(f"{robot}/base")
+            out.append(f"{robot}/{BASE_LINK}")
         return out
 
+    def arm_config(self, robot: str, hand: str) -> tuple[float, ...]:
+        """The hand's arm joints as they are now."""
+        r = self._robots[robot]
+        states = self._pb.getJointStates(r.arm_uid, r.arms[hand].joints, physicsClientId=self._client)
+        return tuple(s[0] for s in states)
 
-def _collision_counts(urdf: Path) -> dict[str, int]:
-    """Number of ``<collision>`` elements per link of a URDF file."""
-    import xml.etree.ElementTree as ET
+    def object_pose(self, name: str) -> Pose:
+        """Where a movable object's centre is now."""
+        p, q = self._pb.getBasePositionAndOrientation(self._uids[name], physicsClientId=self._client)
+        return Pose(tuple(p), tuple(q))
 
-    return {link.get("name"): len(link.findall("collision"))
-            for link in ET.parse(urdf).getroot().iter("link")}
+    @property
+    def pybullet(self):
+        """The pybullet module (imported quietly), for tools that draw in this client."""
+        return self._pb
 
+    @property
+    def client(self) -> int | None:
+        """The PyBullet client id every call passes (None until :meth:`load`)."""
+        return self._client
 
-def _yaw_quat(yaw: float) -> tuple[float, float, float, float]:
-    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+    def body_uids(self) -> dict[str, int]:
+        """PyBullet body id of each scene body (plane, object, obstacle), by name."""
+        return dict(self._uids)
 
+    def robot_uids(self, robot: str) -> list[int]:
+        """PyBullet body ids of a robot: its URDF's, then its base box's if it has one."""
+        r = self._robots[robot]
+        return [r.arm_uid] + ([r.box_uid] if r.box_uid is not None else [])
 
-def _rotation(q) -> np.ndarray:
-    x, y, z, w = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    def link_aabbs(self, robot: str) -> dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]]:
+        """World axis-aligned box (low corner, high corner) of each URDF link of the robot
+        that has collision geometry, by its collision name."""
+        r = self._robots[robot]
+        pb, cid = self._pb, self._client
+        return {r.link_names[link]: tuple(map(tuple, pb.getAABB(r.arm_uid, link, physicsClientId=cid)))
+                for link in self._links[r.arm_uid]}
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -798,22 +765,6 @@ def _rotate(quats: np.ndarray, v: np.ndarray) -> np.ndarray:
     u, w = quats[:, :3], quats[:, 3:4]
     t = 2.0 * _cross(u, v)
     return v + w * t + _cross(u, t)
-
-
-def _rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """Axis-angle vector (world frame) rotating ``current`` onto ``target``."""
-    r = target @ current.T
-    cos = max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0))
-    angle = math.acos(cos)
-    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    s = np.linalg.norm(v)
-    if s < 1e-9:
-        if angle < 1e-6:
-            return np.zeros(3)
-        # 180 degrees: the axis is the eigenvector of r for eigenvalue 1.
-        w, vecs = np.linalg.eigh((r + r.T) / 2)
-        return vecs[:, int(np.argmax(w))] * angle
-    return v / s * angle
 
 
 def _wrap_into(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
