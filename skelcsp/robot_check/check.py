@@ -304,7 +304,9 @@ def _probe_scene(desc):
     }), width
 
 
-def _check_backend(name: str, desc, report: Report, out, optional: bool = False) -> None:
+def _check_robot_in_backend(name: str, desc, report: Report, out, optional: bool = False) -> None:
+    """Load the robot in backend ``name`` and check its tuck, each tucked hand carrying a
+    box, and each hand's IK reach there."""
     from skelcsp.backends.geometric import GeometricBackend
     from skelcsp.backends.protocol import World
     from skelcsp.schemas.geometry import Pose
@@ -334,8 +336,7 @@ def _check_backend(name: str, desc, report: Report, out, optional: bool = False)
             out("  not a GeometricBackend: only loading was checked")
             return
         sim = backend.sim
-        origin = Pose()
-        backend._stage(World(), "robot", origin)
+        backend.stage(World(), "robot", Pose())
         pairs = sim.collisions(["robot"])
         if pairs:
             for a, b in pairs:
@@ -351,18 +352,15 @@ def _check_backend(name: str, desc, report: Report, out, optional: bool = False)
 
 
 def _check_carry(name, backend, sim, desc, hname, width, report, out) -> None:
-    from skelcsp.backends.protocol import World
+    from skelcsp.backends.protocol import Held, World
     from skelcsp.schemas.geometry import Pose
 
     hand = desc.hands[hname]
-    backend._stage(World(), "robot", Pose())
     grasp = _side_grasp(0.0, 0.0, 0.0)       # object frame -> hand: centred, upright
+    backend.stage(World(held=(Held(hname, _PROBE, grasp),)), "robot", Pose())
     ee = sim.end_effector("robot", hname)
-    sim.set_object_pose(_PROBE, ee * grasp.inverse())
-    backend._objects.pop(_PROBE, None)        # moved behind the backend's staging cache
     ignore = frozenset(frozenset({_PROBE, f"robot/{link}"}) for link in hand.gripper_links)
     hits = [p for p in sim.collisions([_PROBE], ignore=ignore) if _PROBE in p]
-    sim.set_object_pose(_PROBE, None)
     if hits:
         others = sorted({n for p in hits for n in p if n != _PROBE})
         report.problem(f"{name}: hand {hname!r}: tucked, holding a {width} x {width} x 0.12 m box, "
@@ -431,7 +429,7 @@ def check_robot(name: str, backend: str = "all", out=lambda *_: None) -> Report:
         # readable on stdout.
         with stdout_to_stderr(True):
             lines: list[str] = []
-            _check_backend(b, desc, report, lines.append, optional=backend == "all")
+            _check_robot_in_backend(b, desc, report, lines.append, optional=backend == "all")
         for line in lines:
             out(line)
     return report
