@@ -56,7 +56,7 @@ from example import run_once  # noqa: E402  (benchmarks/example.py)
 from skelcsp.compiler import PoseCandidate, compile_skeleton  # noqa: E402
 from skelcsp.compiler._constraints import PredicateConstraint, resolve  # noqa: E402
 from skelcsp.backends.protocol import Verdict  # noqa: E402
-from skelcsp.schemas.geometry import Pose  # noqa: E402
+from skelcsp.schemas.geometry import Pose, wrap_angle  # noqa: E402
 from skelcsp.plugins import load_backend  # noqa: E402
 from skelcsp.schemas.load import builtin  # noqa: E402
 
@@ -279,10 +279,10 @@ class Drawer:
             p = cand.rel
             x, y = p.xyz[0] + rng.uniform(-0.15, 0.15), p.xyz[1] + rng.uniform(-0.15, 0.15)
             yaw = p.yaw + rng.uniform(-0.35, 0.35)
-            return PoseCandidate("base_pose", Pose.from_xy_yaw(x, y, _wrap(yaw)), None, f"jittered {cand.note}")
+            return PoseCandidate("base_pose", Pose.from_xy_yaw(x, y, wrap_angle(yaw)), None, f"jittered {cand.note}")
         x0, x1, y0, y1 = self.bounds
         x, y, yaw = rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(-math.pi, math.pi)
-        return PoseCandidate("base_pose", Pose.from_xy_yaw(x, y, _wrap(yaw)), None,
+        return PoseCandidate("base_pose", Pose.from_xy_yaw(x, y, wrap_angle(yaw)), None,
                              f"uniform ({x:.2f}, {y:.2f}, {math.degrees(yaw):.0f}°)")
 
     def _object(self, domain: list) -> PoseCandidate:
@@ -312,11 +312,6 @@ class Drawer:
                 theta = theta or _theta(cand.note)
             chosen[name] = cand
         return tuple(sorted(chosen.items()))
-
-
-def _wrap(a: float) -> float:
-    w = (a + math.pi) % (2 * math.pi) - math.pi
-    return -math.pi if w >= math.pi else w
 
 
 def build_queries(sources: list, seed: int, n_pose: int, n_path: int) -> dict[str, list[Query]]:
@@ -350,7 +345,7 @@ def _ask(backend, compiled, query: Query, clear: bool = True):
     # A cold call: the IK memo is what makes repeated targets cheap inside one solve;
     # cleared, each figure is the whole cost of its query. Verdicts must not depend on it.
     if clear:
-        backend._ik_memo.clear()
+        backend.ik_memo.clear()
     start = time.perf_counter()
     verdict = getattr(backend, spec.hook)(world, **kwargs)
     return verdict, time.perf_counter() - start
@@ -381,7 +376,7 @@ def _cause(pair: dict, compiled, q: Query, got: dict, seed: int) -> str:
     * ``history``: a fresh backend (nothing asked before) answers differently from the
       one that answered in sequence: the verdict depended on earlier queries, which the
       determinism rule forbids (for path hooks it may also be OMPL's process-wide random
-      stream, see ``backends/_planning.py``);
+      stream, see ``backends/_motion.py``);
     * ``IK reach``: one side found no IK solution at all;
     * ``IK branch``: each side is asked again with the other's IK solutions (the memo
       entries its own call left), and on each configuration the two engines agree: the
@@ -401,16 +396,16 @@ def _cause(pair: dict, compiled, q: Query, got: dict, seed: int) -> str:
     memo = {}
     for b, backend in pair.items():
         _ask(backend, compiled, q)
-        memo[b] = dict(backend._ik_memo)
+        memo[b] = dict(backend.ik_memo)
     if not memo["pybullet"] and not memo["dart"]:
         return "collision model"
     cross = {}
     for b, other in (BACKENDS, BACKENDS[::-1]):
         backend = pair[b]
-        backend._ik_memo.clear()
-        backend._ik_memo.update(memo[other])
+        backend.ik_memo.clear()
+        backend.ik_memo.update(memo[other])
         cross[b] = _ask(backend, compiled, q, clear=False)[0].holds
-        backend._ik_memo.clear()
+        backend.ik_memo.clear()
     # cross[b] is b's verdict on the other's configurations.
     if got["pybullet"].holds == cross["dart"] and cross["pybullet"] == got["dart"].holds:
         return "IK branch"
@@ -453,7 +448,7 @@ def queries(seed: int, n_pose: int, n_path: int, recheck: int) -> None:
                 verdict, dt = _ask(backends[b][q.source], sources[q.source], q)
                 got[b] = verdict
                 times[b].append(dt)
-                memo[b] = backends[b][q.source]._ik_memo
+                memo[b] = backends[b][q.source].ik_memo
             answers[hook].append(got)
             for key in memo["pybullet"].keys() & memo["dart"].keys():
                 ik_targets[key] = (memo["pybullet"][key], memo["dart"][key])
@@ -565,15 +560,10 @@ def probes() -> None:
     sims = {"pybullet": PyBulletSimulator(), "dart": DartSimulator()}
     for s in sims.values():
         s.load(scene, {"r": mobile_panda()})
-    pb = sims["pybullet"]
-    robot = pb._robots["r"]
     inside = Counter()
-    links = 0
-    for link, name in sorted(robot.link_names.items()):
-        lo, hi = pb._pb.getAABB(robot.arm_uid, link, physicsClientId=pb._client)
-        if not pb._pb.getCollisionShapeData(robot.arm_uid, link, physicsClientId=pb._client):
-            continue
-        links += 1
+    boxes = sims["pybullet"].link_aabbs("r")
+    links = len(boxes)
+    for name, (lo, hi) in sorted(boxes.items()):
         centre = Pose(tuple((a + b) / 2 for a, b in zip(lo, hi)))
         for b, s in sims.items():
             s.set_object_pose("cube", centre)

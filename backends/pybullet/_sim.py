@@ -742,6 +742,10 @@ class PyBulletSimulator(Simulator):
         r = self._robots[robot]
         return [r.arm_uid] + ([r.box_uid] if r.box_uid is not None else [])
 
+    def base_box_uid(self, robot: str) -> int | None:
+        """PyBullet body id of a robot's base box; None when its URDF is its own base."""
+        return self._robots[robot].box_uid
+
     def link_aabbs(self, robot: str) -> dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]]:
         """World axis-aligned box (low corner, high corner) of each URDF link of the robot
         that has collision geometry, by its collision name."""

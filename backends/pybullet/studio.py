@@ -251,10 +251,6 @@ class Canvas:
         return box
 
     # layout
-    def reserve(self, box: tuple[int, int, int, int]) -> None:
-        """Keep later labels off ``box``."""
-        self._boxes.append(box)
-
     def label(self, anchor, text: str, colour, dot: bool = True) -> tuple[int, int, int, int] | None:
         """A tag near the pixel ``anchor``, moved out of the way of earlier labels (with a
         leader line when it had to move); None when the anchor is off the picture."""
@@ -444,13 +440,10 @@ class Studio:
         self.seed = int(seed)
         self.sim = PyBulletSimulator(visual=True)
         self.sim.load(scene, robots)
-        # The simulator keeps its handles private; reading them (never writing) is how
-        # a picture knows which body is which. Gathered here, in one place.
-        self.pb = self.sim._pb
-        self.cid = self.sim._client
-        self.uids: dict[str, int] = dict(self.sim._uids)
-        self.robot_uids: dict[str, list[int]] = {
-            r: [u for u in (rb.arm_uid, rb.box_uid) if u is not None] for r, rb in self.sim._robots.items()}
+        self.pb = self.sim.pybullet
+        self.cid = self.sim.client
+        self.uids: dict[str, int] = self.sim.body_uids()
+        self.robot_uids: dict[str, list[int]] = {r: self.sim.robot_uids(r) for r in scene.robots}
         self._backend = None
         self._markers: list[int] = []
         self._marker_points: list[np.ndarray] = []
@@ -494,9 +487,10 @@ class Studio:
     def _colour(self) -> None:
         for name, uid in self.uids.items():
             self._paint(uid, self.colour_of(name))
-        for r, rb in self.sim._robots.items():
-            if rb.box_uid is not None:
-                self._paint(rb.box_uid, _BASE_BOX)
+        for r in self.scene.robots:
+            box = self.sim.base_box_uid(r)
+            if box is not None:
+                self._paint(box, _BASE_BOX)
 
     # -- state -----------------------------------------------------------------------------
     def initial_state(self) -> State:
@@ -539,9 +533,10 @@ class Studio:
         # resetJointState does not run it: run it for every robot link now.
         pb = self.pb
         for r in state.bases.keys() | {r for r, _ in state.arms}:
-            uid = self.sim._robots[r].arm_uid
-            pb.getLinkStates(uid, list(range(pb.getNumJoints(uid, physicsClientId=self.cid))),
-                             computeForwardKinematics=True, physicsClientId=self.cid)
+            for uid in self.robot_uids[r]:
+                links = list(range(pb.getNumJoints(uid, physicsClientId=self.cid)))
+                if links:
+                    pb.getLinkStates(uid, links, computeForwardKinematics=True, physicsClientId=self.cid)
         held = {obj for _, _, obj, _ in state.held}
         for name in self.scene.objects:
             if name not in held:
@@ -551,8 +546,21 @@ class Studio:
 
     def object_pose(self, name: str) -> Pose:
         """Where an object is now (after :meth:`show`)."""
-        p, q = self.pb.getBasePositionAndOrientation(self.uids[name], physicsClientId=self.cid)
-        return Pose(tuple(p), tuple(q))
+        return self.sim.object_pose(name)
+
+    def label_point(self, name: str) -> tuple[float, float, float] | None:
+        """Where the name tag of a scene body or a robot goes: the middle of the top of
+        its (root link's) box, the base box for a robot that has one; None when the body
+        is parked out of the picture."""
+        if name in self.uids:
+            uid = self.uids[name]
+        else:
+            uid = self.sim.base_box_uid(name)
+            uid = self.robot_uids[name][0] if uid is None else uid
+        lo, hi = self.pb.getAABB(uid, -1, physicsClientId=self.cid)
+        if hi[2] < _PARKED_Z:
+            return None
+        return ((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2])
 
     def end_effector(self, robot: str, hand: str) -> Pose:
         """Where a hand is now (after :meth:`show`)."""
@@ -655,12 +663,6 @@ class Studio:
                 if hi[2] >= _PARKED_Z:
                     pts += [lo, hi]
         return np.asarray(pts, float).reshape(-1, 3)
-
-    def clear_markers(self) -> None:
-        """Remove every marker."""
-        for uid in self._markers:
-            self.pb.removeBody(uid, physicsClientId=self.cid)
-        self._markers, self._marker_points = [], []
 
     # -- pictures ----------------------------------------------------------------------------
     def frame(self, width: int, height: int, points=None, azimuth: float = -70.0,

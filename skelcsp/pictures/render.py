@@ -341,19 +341,14 @@ def _legend(studio, canvas, scene) -> None:
     from skelcsp.backends.pybullet.studio import PALETTE
 
     for name in list(scene.planes) + list(scene.obstacles) + list(scene.objects):
-        uid = studio.uids[name]
-        lo, hi = studio.pb.getAABB(uid, -1, physicsClientId=studio.cid)
-        if hi[2] < -10:  # parked: not in the picture
-            continue
-        px = studio.pixel(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2]))
+        top = studio.label_point(name)
+        px = None if top is None else studio.pixel(top)
         if px is not None:
             colour = tuple(int(c * 255 * 0.7) for c in studio.colour_of(name)[:3])
             canvas.label(px, name, colour)
     for r in scene.robots:
-        base = studio.sim._robots[r]
-        uid = base.box_uid if base.box_uid is not None else base.arm_uid
-        lo, hi = studio.pb.getAABB(uid, -1, physicsClientId=studio.cid)
-        px = studio.pixel(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2]))
+        top = studio.label_point(r)
+        px = None if top is None else studio.pixel(top)
         if px is not None:
             canvas.label(px, r, PALETTE["initial"])
 
