@@ -7,11 +7,12 @@ Both planners follow the same recipe:
    hand). They need no random numbers at all, and most motions pass one of them.
 2. Otherwise OMPL's RRT-Connect plans with the *planning* validity function (the backend
    gives it a clearance margin) at a coarse resolution, without simplification: only
-   feasibility is asked, and the simplifier costs more than planning (NOTES).
+   feasibility is asked, and the simplifier costs more than planning (figures in
+   docs/backends.md).
 3. The returned path is interpolated at a fine resolution and every state re-checked with
-   the *dense* validity function (contact only). Discrete checking misses grazes (NOTES:
-   8 of 20 paths penetrated by 0.2-2 mm); a path that fails the re-check is planned again
-   while time remains.
+   the *dense* validity function (contact only): checking at the planner's resolution
+   misses grazes of a few millimetres (docs/backends.md). A path that fails the
+   re-check is planned again while time remains.
 
 OMPL objects are created inside the functions and dropped on return: at module level
 they would outlive the interpreter's teardown and nanobind would print leak warnings.
@@ -41,8 +42,10 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
+from skelcsp.schemas.geometry import wrap_angle
+
 __all__ = ["PlanResult", "seed_process", "plan_se2", "plan_joints", "stable_seed",
-           "interpolate_se2", "interpolate_joints", "wrap_angle"]
+           "interpolate_se2", "interpolate_joints"]
 
 State = tuple[float, ...]
 Validity = Callable[[State], bool]
@@ -93,12 +96,6 @@ def seed_process(seed: int) -> int:
         ou.setLogLevel(level)
     _process_seed = value
     return value
-
-
-def wrap_angle(a: float) -> float:
-    """``a`` in [-pi, pi): OMPL's SO(2) bounds exclude pi itself (NOTES)."""
-    w = (a + math.pi) % (2 * math.pi) - math.pi
-    return -math.pi if w >= math.pi else w
 
 
 def interpolate_se2(a: State, b: State, step: float, radius: float) -> list[State]:
@@ -219,6 +216,7 @@ def plan_se2(valid: Validity, start: State, goal: State,
     import ompl.base as ob
 
     dense_valid = dense_valid or valid
+    # OMPL's SE(2) yaw lies in [-pi, pi): a goal at pi is out of bounds and skipped.
     start = (start[0], start[1], wrap_angle(start[2]))
     goal = (goal[0], goal[1], wrap_angle(goal[2]))
     space = ob.SE2StateSpace()
