@@ -1,9 +1,17 @@
-"""The backend contract: tests every geometry backend must pass unchanged.
+"""The contracts: tests every geometry backend, and every simulator, must pass unchanged.
 
-A backend's test module subclasses :class:`BackendContract` and names the backend::
+A backend's test module subclasses :class:`BackendContract` and names the backend; a
+:class:`~skelcsp.backends.simulator.Simulator` for
+:class:`~skelcsp.backends.geometric.GeometricBackend` also subclasses
+:class:`SimulatorContract` and names its class::
 
-    class TestPyBullet(BackendContract):
-        backend_name = "pybullet"
+    from skelcsp.plugins.testing import BackendContract, SimulatorContract
+
+    class TestMyEngine(BackendContract):
+        backend_name = "my-engine"          # as registered in skelcsp.backends
+
+    class TestMySimulator(SimulatorContract):
+        simulator_class = MySimulator
 
 Everything is built through the plugin registry and asked through the hooks of
 :class:`skelcsp.backends.Backend`, on small scenes written here as :class:`Scene`
@@ -14,13 +22,15 @@ closing, horizontal; x up), so the poses asked are the ones the compiler asks.
 
 The optional helpers ``arm_ik`` and ``hand_pose_at`` (offered by every
 :class:`~skelcsp.backends.geometric.GeometricBackend`) are used where a test needs the
-configuration behind a verdict; a backend without them skips those checks only.
+configuration behind a verdict; a backend without them skips those checks only. The
+simulator contract asks the primitives directly, on the same scene.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import random
 import subprocess
 import sys
 import textwrap
@@ -28,9 +38,13 @@ import textwrap
 import pytest
 
 from skelcsp.backends import TUCK, Backend, Held, Verdict, World
-from skelcsp.schemas.geometry import Pose
+from skelcsp.backends.simulator import Simulator
 from skelcsp.plugins import load_backend, load_robot
+from skelcsp.schemas.geometry import Pose, wrap_angle
 from skelcsp.schemas.scene import Scene
+
+__all__ = ["BackendContract", "SimulatorContract", "contract_scene", "make_backend", "side_grasp",
+           "facing", "ROBOT", "HAND", "OBJ"]
 
 ROBOT = "r1"
 HAND = "gripper"
@@ -58,8 +72,7 @@ def facing(target_xy, distance: float, theta: float) -> Pose:
     """A base pose on a ring around ``target_xy``, facing it (equation 1)."""
     x = target_xy[0] + distance * math.cos(theta)
     y = target_xy[1] + distance * math.sin(theta)
-    yaw = (theta + 2 * math.pi) % (2 * math.pi) - math.pi   # theta + pi in [-pi, pi)
-    return Pose.from_xy_yaw(x, y, yaw)
+    return Pose.from_xy_yaw(x, y, wrap_angle(theta + math.pi))
 
 
 def contract_scene() -> Scene:
@@ -371,3 +384,188 @@ class BackendContract:
             assert done.returncode == 0, done.stderr
             runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
         assert runs[0] == runs[1]
+
+
+class SimulatorContract:
+    """Subclass and set ``simulator_class``; every test must pass unchanged.
+
+    Each test gets a fresh simulator with :func:`contract_scene` loaded (the mobile Panda
+    ``r1`` at the origin, tucked) and asks only the
+    :class:`~skelcsp.backends.simulator.Simulator` primitives; the optional capabilities
+    are tested when the class declares them. ``arm_config`` and ``object_pose``, where a
+    simulator offers them, are read back too.
+    """
+
+    simulator_class: type | None = None
+
+    @pytest.fixture(scope="class")
+    def desc(self):
+        return load_robot("mobile-panda")
+
+    @pytest.fixture()
+    def sim(self, desc):
+        s = self.simulator_class()
+        s.load(contract_scene(), {ROBOT: desc})
+        yield s
+        s.close()
+
+    # -- the simulator itself ---------------------------------------------------------
+    def test_is_a_simulator(self, sim):
+        assert isinstance(sim, Simulator)
+
+    def test_close_is_idempotent(self, desc):
+        s = self.simulator_class()
+        s.load(contract_scene(), {ROBOT: desc})
+        s.close()
+        s.close()
+
+    def test_initial_state_is_tucked_and_collision_free(self, sim, desc):
+        tucked = sim.end_effector(ROBOT, HAND)
+        sim.set_arm(ROBOT, HAND, [0.0] * len(desc.hands[HAND].tuck))
+        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+        assert sim.end_effector(ROBOT, HAND) == tucked
+        if hasattr(sim, "arm_config"):
+            assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
+        assert sim.collisions([ROBOT]) == []
+        assert sim.collisions([ROBOT], margin=0.01) == []
+
+    # -- kinematics -------------------------------------------------------------------
+    def test_ik_round_trip_respects_limits(self, sim, desc):
+        sim.set_base(ROBOT, Pose.from_xy_yaw(0.3, -0.2, 0.4))
+        limits = sim.arm_limits(ROBOT, HAND)
+        assert len(limits) == len(desc.hands[HAND].arm_joints) and all(lo < hi for lo, hi in limits)
+        rng = random.Random(1)
+        solved = 0
+        for k in range(30):
+            sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
+            target = sim.end_effector(ROBOT, HAND)
+            sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+            found = sim.solve_ik(ROBOT, HAND, target, random.Random(k))
+            if found is None:
+                continue
+            solved += 1
+            assert all(lo <= v <= hi for v, (lo, hi) in zip(found, limits))
+            # Left at the solution, which forward kinematics verifies.
+            dist, ang = sim.end_effector(ROBOT, HAND).distance(target)
+            assert dist <= 1e-3 + 1e-6 and ang <= 0.01 + 1e-5
+            if hasattr(sim, "arm_config"):
+                assert sim.arm_config(ROBOT, HAND) == pytest.approx(found)
+        assert solved >= 27
+
+    def test_ik_is_a_function_of_start_target_and_rng(self, sim, desc):
+        sim.set_arm(ROBOT, HAND, [0.3, -0.2, 0.1, -2.0, 0.2, 1.9, 0.5])
+        target = sim.end_effector(ROBOT, HAND)
+        answers = []
+        for _ in range(2):
+            sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+            answers.append(sim.solve_ik(ROBOT, HAND, target, random.Random(42)))
+        assert answers[0] is not None and answers[0] == answers[1]
+
+    def test_ik_out_of_reach_fails_and_restores_the_arm(self, sim, desc):
+        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+        before = sim.end_effector(ROBOT, HAND)
+        assert sim.solve_ik(ROBOT, HAND, Pose((5.0, 0.0, 1.0)), random.Random(0), restarts=2) is None
+        assert sim.end_effector(ROBOT, HAND) == before
+
+    def test_single_descent_ik_starts_from_the_arm(self, sim, desc):
+        if not self.simulator_class.single_descent_ik:
+            pytest.skip("the simulator declares no single-descent IK")
+        # A target a little off the tuck: one descent from the tuck lands next to it.
+        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+        target = sim.end_effector(ROBOT, HAND) * Pose((0.0, 0.0, -0.02))
+        q = sim.solve_ik(ROBOT, HAND, target, random.Random(0), restarts=0)
+        assert q is not None
+        assert max(abs(a - b) for a, b in zip(q, desc.hands[HAND].tuck)) < 0.3
+
+    # -- collisions -------------------------------------------------------------------
+    def test_table_legs_collide(self, sim):
+        base = f"{ROBOT}/base"
+        # Under the top's middle the low base box is free, and the arm hits the top; at
+        # a corner the box hits a leg.
+        sim.set_base(ROBOT, Pose.from_xy_yaw(1.0, 0.0, 0.0))
+        assert (base, "table1") not in sim.collisions([base])
+        assert any("table1" in pair for pair in sim.collisions([ROBOT]))
+        sim.set_base(ROBOT, Pose.from_xy_yaw(0.7, 0.4, 0.0))
+        assert sim.collisions([base]) == [(base, "table1")]
+
+    def test_margin_is_a_distance_and_resting_objects_touch_nothing(self, sim):
+        sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
+        # Objects stand 1 mm above the table top: within a 2 mm margin, not in contact.
+        assert ("box1", "table1") not in sim.collisions(["box1"])
+        assert ("box1", "table1") in sim.collisions(["box1"], margin=0.002)
+        assert ("box1", "table1") not in sim.collisions(["box1"], margin=0.0005)
+        # The base box's +x face 5 mm from the pen's west wall (its far side at x = -2.3).
+        wall_x = PEN_CENTER[0] - 0.7 - 0.1
+        sim.set_base(ROBOT, Pose.from_xy_yaw(wall_x - 0.25 - 0.005, PEN_CENTER[1], 0.0))
+        pair = ("pen_w", f"{ROBOT}/base")
+        assert sim.collisions([ROBOT]) == []
+        assert sim.collisions([ROBOT], margin=0.004) == []
+        assert sim.collisions([ROBOT], margin=0.006) == [pair]
+        assert sim.collisions([ROBOT], margin=0.006, ignore=frozenset({frozenset(pair)})) == []
+        if self.simulator_class.skips_self_collisions:
+            assert sim.collisions([ROBOT], margin=0.006, self_collisions=False) == [pair]
+
+    def test_margin_leaves_a_robots_own_pairs_to_contact(self, sim, desc):
+        # The tuck holds the hand about 2-3 cm from link6 and link5: contact only.
+        sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
+        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+        assert sim.collisions([ROBOT], margin=0.05) == []
+
+    def test_self_collisions_are_reported_and_allowed_pairs_never(self, sim, desc):
+        """Random arm configurations far from everything: self-collisions show up, but
+        never a pair the description allows nor adjacent links (link6-link7)."""
+        sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
+        rng = random.Random(5)
+        limits = sim.arm_limits(ROBOT, HAND)
+        allowed = {frozenset((f"{ROBOT}/{a}", f"{ROBOT}/{b}")) for a, b in desc.allowed_collisions}
+        adjacent = frozenset((f"{ROBOT}/panda_link6", f"{ROBOT}/panda_link7"))
+        seen = 0
+        for _ in range(300):
+            sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
+            for a, b in sim.collisions([ROBOT]):
+                assert a < b
+                if a.startswith(f"{ROBOT}/") and b.startswith(f"{ROBOT}/"):
+                    seen += 1
+                    assert frozenset((a, b)) not in allowed
+                    # Adjacent links are filtered, through shapeless links too (link7-hand).
+                    assert frozenset((a, b)) != adjacent
+        assert seen > 10
+
+    def test_self_collisions_can_be_left_out(self, sim):
+        if not self.simulator_class.skips_self_collisions:
+            pytest.skip("the simulator declares no skipping of self-collisions")
+        # The base box in the pen's west wall, the arm folding into itself.
+        sim.set_base(ROBOT, Pose.from_xy_yaw(PEN_CENTER[0] - 0.75, PEN_CENTER[1], 0.0))
+        rng = random.Random(5)
+        limits = sim.arm_limits(ROBOT, HAND)
+        mine = f"{ROBOT}/"
+        for _ in range(300):
+            sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
+            pairs = sim.collisions([ROBOT])
+            own = [p for p in pairs if p[0].startswith(mine) and p[1].startswith(mine)]
+            if own and len(own) < len(pairs):
+                break
+        else:
+            pytest.fail("no configuration with both self and world collisions")
+        world = [p for p in pairs if p not in own]
+        assert sim.collisions([ROBOT], self_collisions=False) == world
+        near = sim.collisions([ROBOT], margin=0.01, self_collisions=False)
+        assert set(world) <= set(near) and not set(own) & set(near)
+
+    # -- movable objects --------------------------------------------------------------
+    def test_parked_object_touches_nothing(self, sim):
+        sim.set_object_pose(OBJ, Pose((0.95, 0.25, 0.7)))     # into the post
+        assert (OBJ, "post") in sim.collisions([OBJ])
+        sim.set_object_pose(OBJ, None)
+        assert sim.collisions([OBJ]) == []
+        if hasattr(sim, "object_pose"):
+            assert sim.object_pose(OBJ).xyz[2] < -10
+
+    def test_object_rides_with_the_hand(self, sim):
+        if not hasattr(sim, "object_pose"):
+            pytest.skip("the simulator offers no object_pose to read back")
+        rel = Pose.from_axis_angle((0, 1, 0), 0.5, (0.01, 0.0, 0.02))
+        sim.set_arm(ROBOT, HAND, [0.3, -0.2, 0.1, -2.0, 0.2, 1.9, 0.5])
+        sim.set_object_relative(OBJ, ROBOT, HAND, rel)
+        dist, ang = sim.object_pose(OBJ).distance(sim.end_effector(ROBOT, HAND) * rel)
+        assert dist < 1e-5 and ang < 1e-4

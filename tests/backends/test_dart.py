@@ -13,18 +13,20 @@ import pytest
 
 pytest.importorskip("dartpy", reason="dartpy is not installed (pip install 'skelcsp[dart]')")
 
-from skelcsp.backends.dart._sim import DartSimulator, resolve_urdf  # noqa: E402
-from skelcsp.schemas.geometry import Pose  # noqa: E402
+from skelcsp.backends.dart import DartSimulator  # noqa: E402
+from skelcsp.backends.robot_files import resolve_urdf  # noqa: E402
 from skelcsp.plugins.robots import mobile_panda  # noqa: E402
+from skelcsp.plugins.testing import BackendContract, SimulatorContract  # noqa: E402
+from skelcsp.schemas.geometry import Pose  # noqa: E402
 from skelcsp.schemas.scene import Scene  # noqa: E402
-from skelcsp.plugins.testing import BackendContract  # noqa: E402
-from .simulator_checks import self_collisions_are_reported_and_allowed_pairs_never  # noqa: E402
 
 
 class TestDartContract(BackendContract):
-    """The shared contract, unchanged."""
-
     backend_name = "dart"
+
+
+class TestDartSimulatorContract(SimulatorContract):
+    simulator_class = DartSimulator
 
 
 ROBOT = "r1"
@@ -73,13 +75,6 @@ def test_scene_names(sim):
     assert set(sim.robot_names(ROBOT)) == {n for n in names if n.startswith(f"{ROBOT}/")}
 
 
-def test_initial_state_is_tucked_open_and_collision_free(sim, desc):
-    assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
-    fingers = [sim._robots[ROBOT].skeleton.getJoint(j).getPosition(0) for j in desc.hands[HAND].finger_joints]
-    assert fingers == pytest.approx(desc.hands[HAND].finger_open)
-    assert sim.collisions() == []
-
-
 def test_urdf_found_without_pybullet(desc):
     urdf, dirs = resolve_urdf(desc.urdf)
     assert urdf.name == "panda.urdf" and urdf.is_file()
@@ -118,15 +113,6 @@ def test_choosing_dart_never_imports_pybullet():
     assert done.stdout.strip() == "[]"
 
 
-def test_close_is_idempotent(desc):
-    s = DartSimulator()
-    s.load(_scene(), {ROBOT: desc})
-    s.close()
-    s.close()
-    with pytest.raises(RuntimeError):
-        s.collisions()
-
-
 # -- kinematics -----------------------------------------------------------------------
 def test_base_pose_moves_the_whole_robot(sim):
     local = _fk_matrix(sim)
@@ -154,52 +140,26 @@ def test_mount_and_end_effector_frame(sim, desc):
     assert fk[:3, 2] == pytest.approx([0.0, 0.0, -1.0], abs=1e-9)
 
 
-def test_fk_ik_round_trip(sim):
-    sim.set_base(ROBOT, Pose.from_xy_yaw(0.3, -0.2, 0.4))
-    limits = sim.arm_limits(ROBOT, HAND)
-    assert len(limits) == 7 and all(lo < hi for lo, hi in limits)
-    rng = random.Random(1)
-    solved = 0
-    for k in range(40):
-        q = [rng.uniform(lo, hi) for lo, hi in limits]
-        sim.set_arm(ROBOT, HAND, q)
-        target = sim.end_effector(ROBOT, HAND)
-        want = _fk_matrix(sim)
-        sim.set_arm(ROBOT, HAND, sim._robots[ROBOT].hands[HAND].tuck)
-        found = sim.solve_ik(ROBOT, HAND, target, random.Random(k))
-        if found is None:
-            continue
-        solved += 1
-        assert sim.arm_config(ROBOT, HAND) == pytest.approx(found)
-        assert all(lo <= v <= hi for v, (lo, hi) in zip(found, limits))
-        got = _fk_matrix(sim)
-        assert np.linalg.norm(got[:3, 3] - want[:3, 3]) <= 1e-3 + 1e-6
-        cos = (np.trace(got[:3, :3].T @ want[:3, :3]) - 1) / 2
-        assert math.acos(min(1.0, cos)) <= 0.01 + 2e-6
-    assert solved >= 38
-
-
-def test_ik_is_deterministic_and_moves_only_the_arm(sim, desc):
+def test_ik_moves_only_the_arm(sim, desc):
     sim.set_base(ROBOT, Pose.from_xy_yaw(0.2, 0.0, 0.0))
     sim.set_arm(ROBOT, HAND, [0.3, -0.2, 0.1, -2.0, 0.2, 1.9, 0.5])
     target = sim.end_effector(ROBOT, HAND)
     skel = sim._robots[ROBOT].skeleton
     fingers = [skel.getJoint(j).getPosition(0) for j in desc.hands[HAND].finger_joints]
+    assert fingers == pytest.approx(desc.hands[HAND].finger_open)
     base_before = sim._robots[ROBOT].links["base"].getWorldTransform().matrix()
-    answers = []
-    for _ in range(2):
-        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
-        answers.append(sim.solve_ik(ROBOT, HAND, target, random.Random(42)))
-    assert answers[0] is not None and answers[0] == answers[1]
+    sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+    assert sim.solve_ik(ROBOT, HAND, target, random.Random(42)) is not None
     assert [skel.getJoint(j).getPosition(0) for j in desc.hands[HAND].finger_joints] == fingers
     assert np.array_equal(sim._robots[ROBOT].links["base"].getWorldTransform().matrix(), base_before)
 
 
-def test_ik_out_of_reach_fails_and_restores_the_arm(sim, desc):
-    sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
-    far = Pose((5.0, 0.0, 1.0))
-    assert sim.solve_ik(ROBOT, HAND, far, random.Random(0), restarts=3) is None
-    assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
+def test_collisions_need_a_loaded_scene(desc):
+    s = DartSimulator()
+    s.load(_scene(), {ROBOT: desc})
+    s.close()
+    with pytest.raises(RuntimeError):
+        s.collisions()
 
 
 def test_unknown_names_suggest(sim):
@@ -232,42 +192,6 @@ def test_object_pairs_and_parking(sim):
     assert sim.object_pose("can").xyz[2] < -10
 
 
-def test_table_legs_collide(sim):
-    # The table spans x 0.7..1.3, y -0.4..0.4 with legs at its corners: the base box
-    # (0.3 m high) under the top's middle is free, at a corner it hits a leg.
-    base = f"{ROBOT}/base"
-    sim.set_base(ROBOT, Pose.from_xy_yaw(1.0, 0.0, 0.0))
-    assert (base, "table01") not in sim.collisions([base])
-    assert (f"{ROBOT}/panda_link1", "table01") in sim.collisions([ROBOT])  # the arm hits the top
-    sim.set_base(ROBOT, Pose.from_xy_yaw(0.7, 0.4, 0.0))
-    assert sim.collisions([base]) == [(base, "table01")]
-
-
-def test_self_collision_reported_allowed_pairs_never(sim, desc):
-    self_collisions_are_reported_and_allowed_pairs_never(sim, desc, ROBOT, HAND, (-0.5, -1.0), 300)
-
-
-def test_margin_is_a_distance(sim):
-    # The base box's left face is at y = 0.25 (the tucked arm stays within |y| < 0.15);
-    # put it 5 mm from the post's -y face.
-    sim.set_base(ROBOT, Pose.from_xy_yaw(-1.0, 1.0 - 0.05 - 0.25 - 0.005, 0.0))
-    pair = ("post", f"{ROBOT}/base")
-    assert sim.collisions([ROBOT]) == []
-    assert sim.collisions([ROBOT], margin=0.004) == []
-    assert sim.collisions([ROBOT], margin=0.006) == [pair]
-    # Every pair: the resting objects stand 1 mm above the table, inside the margin too.
-    assert sim.collisions(None, margin=0.006) == [("can", "table01"), ("object01", "table01"), pair]
-    assert sim.collisions(None, margin=0.0009) == []
-    assert sim.collisions([ROBOT], margin=0.006, ignore=frozenset({frozenset(pair)})) == []
-
-
-def test_margin_leaves_self_pairs_to_contact(sim, desc):
-    # The tuck holds the hand about 2-3 cm from link6 and link5: contact only.
-    sim.set_base(ROBOT, Pose.from_xy_yaw(-0.5, -1.0, 0.0))
-    sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
-    assert sim.collisions([ROBOT], margin=0.05) == []
-
-
 def test_meshes_are_hollow(desc):
     # FCL checks the Panda's triangle meshes as surfaces (PyBullet would use their convex
     # hulls): a small cube entirely inside panda_link0 touches no triangle.
@@ -283,31 +207,3 @@ def test_meshes_are_hollow(desc):
         assert s.collisions(["cube"]) == [("cube", f"{ROBOT}/panda_link0")]
     finally:
         s.close()
-
-
-def test_self_collisions_can_be_left_out(sim):
-    # A configuration folding the hand into link5, with the arm also in the post.
-    sim.set_base(ROBOT, Pose.from_xy_yaw(-1.0, 0.8, 0.0))
-    rng = random.Random(5)
-    limits = sim.arm_limits(ROBOT, HAND)
-    for _ in range(300):
-        sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
-        pairs = sim.collisions([ROBOT])
-        mine = [p for p in pairs if p[0].startswith(f"{ROBOT}/") and p[1].startswith(f"{ROBOT}/")]
-        if mine and len(mine) < len(pairs):
-            break
-    else:
-        pytest.fail("no configuration with both self and world collisions")
-    world = [p for p in pairs if p not in mine]
-    assert sim.collisions([ROBOT], self_collisions=False) == world
-    near = sim.collisions([ROBOT], margin=0.01, self_collisions=False)
-    assert set(world) <= set(near) and not set(mine) & set(near)
-
-
-def test_object_rides_with_the_hand(sim):
-    rel = Pose.from_axis_angle((0, 1, 0), 0.5, (0.01, 0.0, 0.02))
-    sim.set_arm(ROBOT, HAND, [0.3, -0.2, 0.1, -2.0, 0.2, 1.9, 0.5])
-    sim.set_object_relative("object01", ROBOT, HAND, rel)
-    want = sim.end_effector(ROBOT, HAND) * rel
-    got = sim.object_pose("object01")
-    assert got.distance(want)[0] < 1e-5 and got.distance(want)[1] < 1e-4

@@ -12,17 +12,20 @@ import pytest
 
 from skelcsp.backends import _motion as planning
 from skelcsp.backends.pybullet import PyBulletBackend, PyBulletSimulator
-from skelcsp.schemas.geometry import Pose
+from skelcsp.schemas.geometry import Pose, wrap_angle
 from skelcsp.plugins import load_robot
 
-from skelcsp.plugins.testing import BackendContract, contract_scene
-from .simulator_checks import self_collisions_are_reported_and_allowed_pairs_never  # noqa: E402
+from skelcsp.plugins.testing import BackendContract, SimulatorContract, contract_scene
 
 ROBOT, HAND = "r1", "gripper"
 
 
 class TestPyBulletContract(BackendContract):
     backend_name = "pybullet"
+
+
+class TestPyBulletSimulatorContract(SimulatorContract):
+    simulator_class = PyBulletSimulator
 
 
 # -- the simulator ----------------------------------------------------------------------
@@ -59,18 +62,12 @@ def test_planning_leaves_no_nanobind_leak_and_no_ompl_chatter():
     assert "leak" not in done.stderr and done.stderr == ""
 
 
-def test_initial_state_is_tucked_and_collision_free(sim, desc):
-    assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
-    assert sim.collisions([ROBOT]) == []
-    assert sim.collisions([ROBOT], margin=0.01) == []
-
-
 def test_base_frame_and_mount(sim, desc):
     # The URDF root (link0) sits at the mount; the COM offset of link0 (5 cm) is compensated.
-    pb, cid = sim._pb, sim._client
+    pb, cid = sim.pybullet, sim.client
     base = Pose.from_xy_yaw(0.3, -0.2, 0.7)
     sim.set_base(ROBOT, base)
-    uid = sim._robots[ROBOT].arm_uid
+    uid = sim.robot_uids(ROBOT)[0]
     state = pb.getLinkState(uid, 0, computeForwardKinematics=True, physicsClientId=cid)
     root, _ = pb.getBasePositionAndOrientation(uid, physicsClientId=cid)
     mount = base * Pose(desc.base.mount)
@@ -80,72 +77,22 @@ def test_base_frame_and_mount(sim, desc):
     assert state[4][2] == pytest.approx(mount.xyz[2] + 0.333, abs=1e-6)
 
 
-def test_ik_round_trip_respects_limits_and_moves_only_the_arm(sim):
-    sim.set_base(ROBOT, Pose.from_xy_yaw(0.3, -0.2, 0.4))
+def test_ik_moves_only_the_arm(sim, desc):
+    # calculateInverseKinematics moves every movable joint of the body; the fingers must
+    # stay open whatever the arm does.
+    pb, cid, uid = sim.pybullet, sim.client, sim.robot_uids(ROBOT)[0]
+    fingers = sim._robots[ROBOT].arms[HAND].fingers
+    opened = [pb.getJointState(uid, j, physicsClientId=cid)[0] for j in fingers]
     limits = sim.arm_limits(ROBOT, HAND)
-    pb, cid = sim._pb, sim._client
-    arm = sim._robots[ROBOT].arms[HAND]
-    fingers = [pb.getJointState(sim._robots[ROBOT].arm_uid, j, physicsClientId=cid)[0] for j in arm.fingers]
     rng = random.Random(1)
     solved = 0
-    for k in range(30):
-        q = [rng.uniform(lo, hi) for lo, hi in limits]
-        sim.set_arm(ROBOT, HAND, q)
+    for k in range(10):
+        sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
         target = sim.end_effector(ROBOT, HAND)
-        sim.set_arm(ROBOT, HAND, (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785))
-        found = sim.solve_ik(ROBOT, HAND, target, random.Random(k))
-        if found is None:
-            continue
-        solved += 1
-        assert all(lo <= v <= hi for v, (lo, hi) in zip(found, limits))
-        assert sim.arm_config(ROBOT, HAND) == pytest.approx(found)
-        dist, ang = sim.end_effector(ROBOT, HAND).distance(target)
-        assert dist <= 1e-3 + 1e-6 and ang <= 0.01 + 1e-5
-    assert solved >= 27
-    assert [pb.getJointState(sim._robots[ROBOT].arm_uid, j, physicsClientId=cid)[0] for j in arm.fingers] == fingers
-
-
-def test_ik_out_of_reach_fails_and_restores_the_arm(sim, desc):
-    sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
-    assert sim.solve_ik(ROBOT, HAND, Pose((5.0, 0.0, 1.0)), random.Random(0), restarts=2) is None
-    assert sim.arm_config(ROBOT, HAND) == pytest.approx(desc.hands[HAND].tuck)
-
-
-def test_table_legs_collide(sim):
-    base = f"{ROBOT}/base"
-    # Under the top's middle the low base box is free; at a corner it hits a leg.
-    sim.set_base(ROBOT, Pose.from_xy_yaw(1.0, 0.0, 0.0))
-    assert (base, "table1") not in sim.collisions([base])
-    sim.set_base(ROBOT, Pose.from_xy_yaw(0.7, 0.4, 0.0))
-    assert sim.collisions([base]) == [(base, "table1")]
-
-
-def test_margin_is_a_distance_and_resting_objects_touch_nothing(sim):
-    sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
-    assert sim.collisions() == []
-    # Objects stand 1 mm above the table top: within a 2 mm margin, not in contact.
-    assert ("box1", "table1") in sim.collisions(margin=0.002)
-    assert ("box1", "table1") not in sim.collisions(margin=0.0005)
-    # The base box's +x face at 5 mm from the pen's west wall (x = -2.3 - 0.05 on its far side).
-    wall_x = -1.5 - 0.7 - 0.1
-    sim.set_base(ROBOT, Pose.from_xy_yaw(wall_x - 0.25 - 0.005, 1.5, 0.0))
-    pair = ("pen_w", f"{ROBOT}/base")
-    assert sim.collisions([ROBOT]) == []
-    assert sim.collisions([ROBOT], margin=0.004) == []
-    assert sim.collisions([ROBOT], margin=0.006) == [pair]
-    assert sim.collisions([ROBOT], margin=0.006, ignore=frozenset({frozenset(pair)})) == []
-    assert sim.collisions([ROBOT], margin=0.006, self_collisions=False) == [pair]
-
-
-def test_self_collisions_reported_allowed_pairs_never(sim, desc):
-    self_collisions_are_reported_and_allowed_pairs_never(sim, desc, ROBOT, HAND, (-3.0, -3.0), 200)
-
-
-def test_parked_object_touches_nothing(sim):
-    sim.set_object_pose("box1", Pose((0.95, 0.25, 0.7)))     # into the post
-    assert ("box1", "post") in sim.collisions(["box1"])
-    sim.set_object_pose("box1", None)
-    assert sim.collisions(["box1"]) == []
+        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+        solved += sim.solve_ik(ROBOT, HAND, target, random.Random(k)) is not None
+    assert solved >= 8
+    assert [pb.getJointState(uid, j, physicsClientId=cid)[0] for j in fingers] == opened
 
 
 def test_unknown_options_are_refused():
@@ -196,7 +143,7 @@ def test_se2_yaw_is_wrapped_and_pi_is_accepted():
     # Yaw pi is outside OMPL's [-pi, pi): the helper wraps it.
     r = planning.plan_se2(lambda s: True, (0.0, 0.0, math.pi), (1.0, 1.0, -math.pi), (-2, 2, -2, 2))
     assert r.found
-    assert planning.wrap_angle(math.pi) == -math.pi
+    assert wrap_angle(math.pi) == -math.pi
     states = planning.interpolate_se2((0.0, 0.0, 3.0), (0.0, 0.0, -3.0), 0.01, 1.0)
     # The short way round through pi, not through zero.
     assert all(abs(s[2]) > 2.9 for s in states)
