@@ -38,6 +38,7 @@ import textwrap
 import pytest
 
 from skelcsp.backends import TUCK, Backend, Held, Verdict, World
+from skelcsp.backends.scene_model import PARKED_BELOW
 from skelcsp.backends.simulator import Simulator
 from skelcsp.plugins import load_backend, load_robot
 from skelcsp.schemas.geometry import Pose, wrap_angle
@@ -559,7 +560,7 @@ class SimulatorContract:
         sim.set_object_pose(OBJ, None)
         assert sim.collisions([OBJ]) == []
         if hasattr(sim, "object_pose"):
-            assert sim.object_pose(OBJ).xyz[2] < -10
+            assert sim.object_pose(OBJ).xyz[2] < PARKED_BELOW
 
     def test_object_rides_with_the_hand(self, sim):
         if not hasattr(sim, "object_pose"):

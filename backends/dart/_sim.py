@@ -42,6 +42,7 @@ import numpy as np
 
 from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
 from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
+from skelcsp.backends.scene_model import parking_spot, plane_boxes
 from skelcsp.backends.simulator import Simulator
 from skelcsp.schemas.errors import did_you_mean
 from skelcsp.schemas.geometry import Pose, quat_matrix, rotation_angle, wrap_angle
@@ -52,13 +53,6 @@ __all__ = ["DartSimulator"]
 
 Config = tuple[float, ...]
 
-#: Table legs: side of the square section and inset from the top's corners, m (the
-#: same as the PyBullet backend's, so both check the same tables).
-LEG_SIDE = 0.04
-LEG_INSET = 0.03
-#: Where a movable object waits while it is out of the world (held elsewhere): far
-#: below the floor, apart from every other parked object.
-_PARK = (1000.0, 1000.0, -50.0)
 
 # Forward-kinematics acceptance of an IK solution (the Simulator contract).
 _POS_TOL = 1e-3
@@ -69,13 +63,10 @@ _ROT_TOL = 0.01
 _IK_LINEAR_BOUND = 1e-4
 _IK_ANGULAR_BOUND = 1e-3
 # DART's defaults weight the angular error 0.4 (against 1.0 for the linear one), clamp
-# the task-space error to length 1 and each joint step to 0.2 rad. On 1280 grasp-like
-# targets (16 back-offs along 80 approach lines, one descent from the description's IK
-# seed, as GeometricBackend asks; mobile-panda with its 0.25 m mount) they solved 611
-# and jumped to another IK branch between neighbouring back-offs 24 times; with equal
-# weights, an error clamp of 0.5 and 0.4 rad steps: 638 solved, no jump, 1.0 ms median
-# (PyBullet's proposal + DLS: 672, no jump, 1.4 ms).
-# Branch consistency matters: a pre-grasp and its grasp on different branches have no
+# the task-space error to length 1 and each joint step to 0.2 rad. Equal weights, an
+# error clamp of 0.5 and 0.4 rad steps solve more grasp-like targets and keep
+# neighbouring back-offs on one IK branch (measured in docs/backends.md). Branch
+# consistency matters: a pre-grasp and its grasp on different branches have no
 # straight joint-space motion between them, and their path check then plans (or times out).
 _IK_ANGULAR_WEIGHT = 1.0
 _IK_ERROR_CLAMP = 0.5
@@ -94,15 +85,11 @@ def _iso(matrix: np.ndarray) -> "dart.math.Isometry3":
 
 
 def _pose_matrix(pose: Pose) -> np.ndarray:
-    """``pose`` as a 4x4 matrix with an exactly orthonormal rotation.
-
-    A :class:`Pose` keeps its quaternion rounded to 6 digits, so its length is off 1 by
-    up to ~1e-6 and ``Pose.matrix()`` is not quite a rotation. DART 6.20's
-    ``Joint::setTransformFromParentBodyNode`` then rejects the transform (logging
-    "Non-finite transform rejected ... Keeping existing transform") and the body
-    silently stays where it was; measured: 79 of 200 random base poses. Renormalising
-    the quaternion first gives a rotation DART accepts.
-    """
+    """``pose`` as a 4x4 matrix with an exactly orthonormal rotation (``quat_matrix``
+    normalises the rounded quaternion). DART 6.20's
+    ``Joint::setTransformFromParentBodyNode`` rejects a transform that is not quite a
+    rotation (logging "Non-finite transform rejected ... Keeping existing transform")
+    and the body silently stays where it was (docs/backends.md)."""
     m = np.eye(4)
     m[:3, :3] = quat_matrix(pose.quat)
     m[:3, 3] = pose.xyz
@@ -138,7 +125,7 @@ def _quiet_stderr() -> Iterator[None]:
 
 def _without_visuals(urdf: Path) -> str:
     """The URDF text without ``<visual>`` elements: nothing here renders, and the visual
-    meshes are most of the parse time (0.33 s against 0.03 s for the Panda)."""
+    meshes are most of the parse time (docs/backends.md)."""
     tree = ET.parse(urdf)
     for link in tree.getroot().iter("link"):
         for visual in link.findall("visual"):
@@ -252,7 +239,7 @@ class DartSimulator(Simulator):
             self._add_body(name, body, scene)
         for i, (name, body) in enumerate(scene.objects.items()):
             self._objects[name] = self._add_body(name, body, scene).getRootJoint()
-            self._parking[name] = _xyz_yaw(_PARK[0] + 10.0 * i, _PARK[1], _PARK[2])
+            self._parking[name] = _xyz_yaw(*parking_spot(i))
         for name, placed in scene.robots.items():
             if name not in robots:
                 raise KeyError(f"no robot description for {name!r}")
@@ -309,19 +296,8 @@ class DartSimulator(Simulator):
 
     def _add_plane(self, name: str, plane: Plane) -> None:
         _, body = self._fixed_skeleton(name, _xyz_yaw(*plane.center, 0.0, plane.yaw))
-        sx, sy = plane.size
-        top_z = plane.height - plane.thickness / 2
-        self._add_shape(name, body, dart.dynamics.BoxShape(np.array([sx, sy, plane.thickness])),
-                        _xyz_yaw(0.0, 0.0, top_z))
-        leg_height = plane.height - plane.thickness
-        if plane.legs and leg_height > 0:
-            ox = max(0.0, sx / 2 - LEG_INSET - LEG_SIDE / 2)
-            oy = max(0.0, sy / 2 - LEG_INSET - LEG_SIDE / 2)
-            for dx in (-1, 1):
-                for dy in (-1, 1):
-                    self._add_shape(name, body,
-                                    dart.dynamics.BoxShape(np.array([LEG_SIDE, LEG_SIDE, leg_height])),
-                                    _xyz_yaw(dx * ox, dy * oy, leg_height / 2))
+        for size, centre in plane_boxes(plane):
+            self._add_shape(name, body, dart.dynamics.BoxShape(np.array(size, float)), _xyz_yaw(*centre))
 
     def _add_body(self, name: str, body: Body, scene: Scene):
         x, y, z = scene.body_center(name)

@@ -24,6 +24,7 @@ import numpy as np
 
 from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
 from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
+from skelcsp.backends.scene_model import parking_spot, plane_boxes
 from skelcsp.backends.simulator import Simulator
 from skelcsp.schemas.errors import did_you_mean
 from skelcsp.schemas.geometry import Pose, quat_matrix, rotation_vector, yaw_quat
@@ -81,15 +82,6 @@ def import_pybullet():
         import pybullet
     _pb = pybullet
     return _pb
-
-
-# Objects parked while held elsewhere or absent from the world: far below the floor and
-# apart from each other, so they touch nothing.
-_PARK_Z = -50.0
-
-# Table legs: square section, inset from the top's corners.
-_LEG = 0.04
-_LEG_INSET = 0.03
 
 
 @dataclass
@@ -165,7 +157,7 @@ class PyBulletSimulator(Simulator):
             # (mass 0) bodies, and an object must be checked against tables and obstacles.
             uid = self._body(body, mass=1.0)
             self._add(name, uid)
-            self._park[name] = (1000.0 + 10.0 * i, 1000.0, _PARK_Z)
+            self._park[name] = parking_spot(i)
             self.set_object_pose(name, Pose(scene.body_center(name), yaw_quat(body.yaw)))
         for name, body in scene.obstacles.items():
             uid = self._body(body, mass=0.0)
@@ -186,18 +178,9 @@ class PyBulletSimulator(Simulator):
 
     def _plane(self, plane: Plane) -> int:
         pb, cid = self._pb, self._client
-        sx, sy = plane.size
-        t = plane.thickness
-        halves = [[sx / 2, sy / 2, t / 2]]
-        frames = [[0.0, 0.0, plane.height - t / 2]]
-        if plane.legs:
-            leg_h = plane.height - t
-            if leg_h > 0:
-                ox, oy = sx / 2 - _LEG_INSET - _LEG / 2, sy / 2 - _LEG_INSET - _LEG / 2
-                for kx in (-1, 1):
-                    for ky in (-1, 1):
-                        halves.append([_LEG / 2, _LEG / 2, leg_h / 2])
-                        frames.append([kx * ox, ky * oy, leg_h / 2])
+        boxes = plane_boxes(plane)
+        halves = [[s / 2 for s in size] for size, _ in boxes]
+        frames = [list(centre) for _, centre in boxes]
         col = pb.createCollisionShapeArray([pb.GEOM_BOX] * len(halves), halfExtents=halves,
                                            collisionFramePositions=frames, physicsClientId=cid)
         return pb.createMultiBody(0.0, col, -1, [plane.center[0], plane.center[1], 0.0],
@@ -228,9 +211,8 @@ class PyBulletSimulator(Simulator):
         path, dirs = resolve_urdf(desc.urdf, desc.source)
         load = path
         tmp = None
-        # Checks never look at visual meshes, and parsing them is most of the load:
-        # the Panda loads in 0.47 s with them and 0.035 s without (first load in a
-        # process). Only pictures (skelcsp render) ask for them.
+        # Checks never look at visual meshes, and parsing them is most of the load
+        # (docs/backends.md). Only pictures (skelcsp render) ask for them.
         if not self._visual or any(folder != path.parent / name for name, folder in dirs.items()):
             text = path.read_text(errors="replace")
             if not self._visual:
@@ -366,11 +348,9 @@ class PyBulletSimulator(Simulator):
                        [movable.index(j) for j in joints],
                        np.array([a for a, _ in limits]), np.array([b for _, b in limits]))
             # calculateInverseKinematics works on every movable joint of the body: on a
-            # PR2 (30 of them: both arms, torso, head, laser tilt, 12 finger joints) a call
-            # costs ~1 ms against ~10 us on the Panda (9), and its answer for the arm
-            # barely helps the polish there: on 360 side grasps in front of the base 194
-            # solved with it, 193 without, in 11.3 s against 7.4 s (TIAGo, 48 joints: 165
-            # and 161, 20.5 s and 11.3 s). It is kept where the arm is most of the body.
+            # PR2 (30 of them) a call costs ~1 ms against ~10 us on the Panda (9), and its
+            # answer for the arm barely helps the polish there (docs/backends.md). It is
+            # kept where the arm is most of the body.
             arm.propose = len(movable) <= 2 * len(joints)
             if hand.tool_frame is not None:
                 # Exact, from the rpy (a Pose would round the quaternion to 6 digits).

@@ -28,6 +28,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from skelcsp.backends.pybullet._sim import PyBulletSimulator
+from skelcsp.backends.scene_model import PARKED_BELOW
 from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
@@ -54,7 +55,6 @@ _FLOOR = (219, 219, 212)
 _GRID = (196, 196, 188)
 _SKY = (236, 239, 243)
 _GRID_STEP = 0.5  # metres between floor grid lines
-_PARKED_Z = -10.0  # anything below this is parked by the simulator, not drawn
 
 
 # -- PNG -------------------------------------------------------------------------------------
@@ -558,7 +558,7 @@ class Studio:
             uid = self.sim.base_box_uid(name)
             uid = self.robot_uids[name][0] if uid is None else uid
         lo, hi = self.pb.getAABB(uid, -1, physicsClientId=self.cid)
-        if hi[2] < _PARKED_Z:
+        if hi[2] < PARKED_BELOW:
             return None
         return ((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2])
 
@@ -574,7 +574,7 @@ class Studio:
         for uid in uids:
             for link in range(-1, pb.getNumJoints(uid, physicsClientId=cid)):
                 lo, hi = pb.getAABB(uid, link, physicsClientId=cid)
-                if hi[2] < _PARKED_Z:
+                if hi[2] < PARKED_BELOW:
                     continue
                 for c in range(8):
                     pts.append([(hi if c & 1 << k else lo)[k] for k in range(3)])
@@ -660,7 +660,7 @@ class Studio:
             uid = self.uids[name]
             for link in range(-1, pb.getNumJoints(uid, physicsClientId=cid)):
                 lo, hi = pb.getAABB(uid, link, physicsClientId=cid)
-                if hi[2] >= _PARKED_Z:
+                if hi[2] >= PARKED_BELOW:
                     pts += [lo, hi]
         return np.asarray(pts, float).reshape(-1, 3)
 

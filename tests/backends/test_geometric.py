@@ -10,6 +10,7 @@ import pytest
 from skelcsp.backends import TUCK, World
 from skelcsp.backends.geometric import GeometricBackend
 from skelcsp.backends.pybullet import PyBulletBackend, PyBulletSimulator
+from skelcsp.backends.scene_model import PARKED_BELOW
 from skelcsp.backends.simulator import Simulator
 from skelcsp.plugins import load_robot
 from skelcsp.plugins.testing import HAND, OBJ, ROBOT, BackendContract, contract_scene, facing, side_grasp
@@ -109,7 +110,7 @@ def _record_holds(backend) -> int:
             checked += 1
         elif key[0] == "object":
             at = backend.sim.object_pose(key[1])
-            assert at.xyz[2] < -10 if value is None else at.distance(value)[0] < 1e-6, key
+            assert at.xyz[2] < PARKED_BELOW if value is None else at.distance(value)[0] < 1e-6, key
             checked += 1
     return checked
 
