@@ -6,8 +6,8 @@ import math
 import sys
 
 from skelcsp.cli._common import add_inputs
-from skelcsp.pictures.render import (RenderInfo, _check_size, _poses, _safe, _variable, load_result,
-                                     render_domain, render_frames, render_result, render_scene)
+from skelcsp.pictures.render import (RenderInfo, check_size, file_safe, load_result, render_domain, render_frames,
+                                     render_result, render_scene, result_poses, skeleton_variable)
 from skelcsp.schemas.errors import InputError, Diagnostic, SkelcspError
 
 __all__ = ["register"]
@@ -39,7 +39,7 @@ def register(subparsers) -> None:
 def _parse_size(text: str) -> tuple[int, int]:
     try:
         w, h = text.lower().split("x")
-        return _check_size((int(w), int(h)))
+        return check_size((int(w), int(h)))
     except ValueError:
         raise SkelcspError(f"--size {text!r}: expected WIDTHxHEIGHT, e.g. 640x480") from None
 
@@ -83,19 +83,19 @@ def _run(args) -> int:
     if args.result:
         data = load_result(args.result)
         try:
-            _poses(compiled, data)
+            result_poses(compiled, data)
         except InputError as exc:
             raise InputError([Diagnostic(args.result, p.line, p.column, p.field, p.message, p.hint)
                               for p in exc.problems]) from None
     else:
         data = None
     if args.domain_view:
-        var = _variable(compiled, args.domain_view)
+        var = skeleton_variable(compiled, args.domain_view)
         if data is None or not data.get("domains"):
             if data is not None:
                 print(f"skelcsp: {args.result} holds no domains; solving afresh to get them", file=sys.stderr)
             data = _solve(compiled, args)
-        info = render_domain(compiled, data, var, args.out or f"domain-{_safe(var)}.png", seed=args.seed, **common)
+        info = render_domain(compiled, data, var, args.out or f"domain-{file_safe(var)}.png", seed=args.seed, **common)
         vtype = compiled.model.variables[var].type
         print(f"domain of {var} ({vtype}), {len(info.rows)} candidates:")
         for row in info.rows:

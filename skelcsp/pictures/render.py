@@ -30,7 +30,8 @@ from pathlib import Path
 from skelcsp.schemas.errors import InputError, Diagnostic, SkelcspError, did_you_mean
 
 __all__ = ["render_scene", "render_result", "render_domain", "render_frames",
-           "RenderInfo", "Keyframe", "keyframes", "load_result"]
+           "RenderInfo", "Keyframe", "keyframes", "load_result", "result_poses", "check_size",
+           "skeleton_variable", "file_safe"]
 
 DEFAULT_SIZE = (640, 480)
 TUCK = "tuck"  # skelcsp.backends.protocol.TUCK, repeated to keep this module's import light
@@ -128,7 +129,7 @@ def _as_dict(result) -> dict:
     return result.to_dict(domains=True)
 
 
-def _poses(compiled, result: dict) -> dict:
+def result_poses(compiled, result: dict) -> dict:
     """Pose reference -> world Pose (or TUCK): the scene's initial poses and the result's
     bindings, matched to the skeleton's variables case-insensitively."""
     from skelcsp.schemas.geometry import Pose
@@ -359,7 +360,8 @@ def _finish(canvas, path, info: RenderInfo, t0: float) -> RenderInfo:
     return info
 
 
-def _check_size(size) -> tuple[int, int]:
+def check_size(size) -> tuple[int, int]:
+    """A picture size (width, height) as two ints; SkelcspError outside 16-4096 pixels."""
     w, h = (int(v) for v in size)
     if not (16 <= w <= 4096 and 16 <= h <= 4096):
         raise SkelcspError(f"picture size {w}x{h} is out of range (16 to 4096 pixels a side)")
@@ -380,7 +382,7 @@ def render_scene(scene, path, *, size=DEFAULT_SIZE, legend: bool = False, camera
     from skelcsp.schemas.scene import Scene
 
     t0 = time.perf_counter()
-    size = _check_size(size)
+    size = check_size(size)
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
     with _studio(scene, 0) as studio:
         studio.frame(*size, **_camera_args(camera))
@@ -412,11 +414,11 @@ def render_result(compiled, result, path, *, size=DEFAULT_SIZE, legend: bool = F
     from skelcsp.backends.pybullet.studio import PALETTE, Canvas, State
 
     t0 = time.perf_counter()
-    size = _check_size(size)
+    size = check_size(size)
     data = _as_dict(result)
     if data["status"] != "feasible":
         return _render_failure(compiled, data, path, size=size, legend=legend, seed=seed, camera=camera, t0=t0)
-    poses = _poses(compiled, data)
+    poses = result_poses(compiled, data)
     frames = keyframes(compiled, poses)
     info = RenderInfo(size=size)
     model = compiled.model
@@ -620,10 +622,10 @@ def render_domain(compiled, result, variable: str, path, *, size=DEFAULT_SIZE, l
     from skelcsp.schemas.geometry import Pose
 
     t0 = _t0 if _t0 is not None else time.perf_counter()
-    size = _check_size(size)
+    size = check_size(size)
     data = _as_dict(result)
     model = compiled.model
-    var = _variable(compiled, variable)
+    var = skeleton_variable(compiled, variable)
     rows = (data.get("domains") or {}).get(var)
     if rows is None:
         rows = next((v for k, v in (data.get("domains") or {}).items() if k.lower() == var.lower()), None)
@@ -693,7 +695,9 @@ def render_domain(compiled, result, variable: str, path, *, size=DEFAULT_SIZE, l
         return _finish(canvas, path, info, t0)
 
 
-def _variable(compiled, name: str) -> str:
+def skeleton_variable(compiled, name: str) -> str:
+    """The skeleton's variable called ``name`` (any case); SkelcspError naming the
+    closest one otherwise."""
     model = compiled.model
     by_lower = {v.lower(): v for v in model.variables}
     var = by_lower.get(name.lower())
@@ -716,12 +720,12 @@ def render_frames(compiled, result, folder, *, size=DEFAULT_SIZE, legend: bool =
     from skelcsp.schemas.geometry import Pose
 
     t0 = time.perf_counter()
-    size = _check_size(size)
+    size = check_size(size)
     data = _as_dict(result)
     if data["status"] != "feasible":
         raise SkelcspError(f"the result is {data['status']}: there are no bound poses to show "
                            "(use --domain-view to see why)")
-    poses = _poses(compiled, data)
+    poses = result_poses(compiled, data)
     frames = keyframes(compiled, poses)
     folder = Path(folder)
     try:
@@ -758,7 +762,7 @@ def render_frames(compiled, result, folder, *, size=DEFAULT_SIZE, legend: bool =
                     canvas.label(px, ref, colour)
             if legend:
                 _legend(studio, canvas, compiled.scene)
-            name = "initial" if k == 0 else _safe(frame.refs[0] if frame.refs else f"frame{k}")
+            name = "initial" if k == 0 else file_safe(frame.refs[0] if frame.refs else f"frame{k}")
             info.paths.append(write(canvas, folder / f"{k:0{max(3, width)}d}-{name}.png"))
             info.frames.append(frame.text)
     info.seconds = round(time.perf_counter() - t0, 3)
@@ -775,5 +779,6 @@ def write(canvas, path) -> Path:
         raise SkelcspError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
-def _safe(name: str) -> str:
+def file_safe(name: str) -> str:
+    """``name`` with every character but letters, digits, '-' and '_' turned into '_'."""
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name)

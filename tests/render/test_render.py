@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from skelcsp.pictures.render import keyframes, load_result, render_domain, render_frames, render_result, render_scene
-from skelcsp.pictures.render import _poses
+from skelcsp.pictures.render import result_poses
 from skelcsp.backends.pybullet.studio import Canvas, Camera, write_png
 from skelcsp.cli import main
 from skelcsp.compiler import check, compile_skeleton, options_from
@@ -139,7 +139,7 @@ def test_bad_result_files_exit_2_with_the_file_named(tmp_path):
 # -- solutions -------------------------------------------------------------------------
 def test_keyframes_follow_the_skeleton(solved):
     compiled, result = solved
-    frames = keyframes(compiled, _poses(compiled, result.to_dict()))
+    frames = keyframes(compiled, result_poses(compiled, result.to_dict()))
     assert [f.refs for f in frames] == [
         ["Binit"], ["Breach"], ["Hpre"], ["Hgrasp"], ["Hpost"], ["Hinit"], ["Bplace"],
         ["Hlow"], ["Hplace"], ["Hret", "Oplace"], ["Hinit"]]
