@@ -1,6 +1,5 @@
 """What the path constraints hand the planner (:mod:`skelcsp.backends._motion`): the two
-validity functions of a motion, the waypoint shortcuts tried before OMPL, and the region
-a base may drive in.
+validity functions of a motion, and the waypoint shortcuts tried before OMPL.
 """
 
 from __future__ import annotations
@@ -8,10 +7,7 @@ from __future__ import annotations
 import math
 from typing import Callable, Iterable
 
-from skelcsp.schemas.geometry import Pose
-from skelcsp.schemas.scene import Scene
-
-__all__ = ["validity", "base_vias", "joint_detours", "scene_bounds"]
+__all__ = ["validity", "base_vias", "joint_detours"]
 
 Pairs = list[tuple[str, str]]
 
@@ -71,20 +67,3 @@ def joint_detours(a: tuple, b: tuple) -> list[list[tuple]]:
         out.append([tuple(b[:k]) + tuple(a[k:])])
         out.append([tuple(a[:k]) + tuple(b[k:])])
     return out
-
-
-def scene_bounds(scene: Scene, bases: Iterable[Pose]) -> tuple[float, float, float, float]:
-    """(xmin, xmax, ymin, ymax) around every plane, object, obstacle and the ``bases``."""
-    xs, ys = [], []
-    for p in scene.planes.values():
-        r = math.hypot(*p.size) / 2
-        xs += [p.center[0] - r, p.center[0] + r]
-        ys += [p.center[1] - r, p.center[1] + r]
-    for name in list(scene.objects) + list(scene.obstacles):
-        x, y, _ = scene.body_center(name)
-        xs.append(x)
-        ys.append(y)
-    for pose in bases:
-        xs.append(pose.xyz[0])
-        ys.append(pose.xyz[1])
-    return (min(xs), max(xs), min(ys), max(ys))

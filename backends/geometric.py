@@ -68,10 +68,11 @@ import numpy as np
 
 from skelcsp.backends import _motion as planning
 from skelcsp.backends import _shapes as shapes
-from skelcsp.backends._paths import base_vias, joint_detours, scene_bounds, validity
+from skelcsp.backends._paths import base_vias, joint_detours, validity
 from skelcsp.backends._reach import ArmIK, mount_point
 from skelcsp.backends._staging import Attached, Staging
 from skelcsp.backends.protocol import TUCK, Held, Verdict, World
+from skelcsp.backends.scene_model import scene_bounds
 from skelcsp.backends.simulator import Config, Simulator
 from skelcsp.schemas.errors import did_you_mean
 from skelcsp.schemas.geometry import Pose, resting_height
@@ -146,7 +147,7 @@ class GeometricBackend:
             self.stage(World(), r, origin)
             for hand in desc.hands:
                 self._tuck_rel[(r, hand)] = self.sim.end_effector(r, hand)
-        self._bounds = scene_bounds(scene, (self._staging.initial_base(r) for r in scene.robots))
+        self._bounds = scene_bounds(scene, [self._staging.initial_base(r).xyz[:2] for r in scene.robots])
 
     # -- lifecycle ------------------------------------------------------------------------
     def close(self) -> None:

@@ -14,9 +14,12 @@ check the same tables; the shapes are decided here, once.
 
 from __future__ import annotations
 
-from skelcsp.schemas.scene import Plane
+import math
+from typing import Iterable
 
-__all__ = ["plane_boxes", "parking_spot", "PARKED_BELOW", "LEG_SIDE", "LEG_INSET"]
+from skelcsp.schemas.scene import Plane, Scene
+
+__all__ = ["plane_boxes", "parking_spot", "scene_bounds", "PARKED_BELOW", "LEG_SIDE", "LEG_INSET"]
 
 #: Table legs: side of their square section, and their inset from the top's corners, m.
 LEG_SIDE = 0.04
@@ -43,6 +46,24 @@ def plane_boxes(plane: Plane) -> list[Box]:
             for ky in (-1, 1):
                 boxes.append(((LEG_SIDE, LEG_SIDE, leg_height), (kx * ox, ky * oy, leg_height / 2)))
     return boxes
+
+
+def scene_bounds(scene: Scene, points: Iterable[tuple[float, float]] = ()) -> tuple[float, float, float, float]:
+    """(xmin, xmax, ymin, ymax) around every plane (its top, whatever its yaw), every
+    object's and obstacle's initial centre, and the extra ``points`` (x, y)."""
+    xs, ys = [], []
+    for p in scene.planes.values():
+        r = math.hypot(*p.size) / 2
+        xs += [p.center[0] - r, p.center[0] + r]
+        ys += [p.center[1] - r, p.center[1] + r]
+    for name in list(scene.objects) + list(scene.obstacles):
+        x, y, _ = scene.body_center(name)
+        xs.append(x)
+        ys.append(y)
+    for x, y in points:
+        xs.append(x)
+        ys.append(y)
+    return (min(xs), max(xs), min(ys), max(ys))
 
 
 def parking_spot(index: int) -> tuple[float, float, float]:

@@ -56,6 +56,7 @@ from example import run_once  # noqa: E402  (benchmarks/example.py)
 from skelcsp.compiler import PoseCandidate, compile_skeleton  # noqa: E402
 from skelcsp.compiler._constraints import PredicateConstraint, resolve  # noqa: E402
 from skelcsp.backends.protocol import Verdict  # noqa: E402
+from skelcsp.backends.scene_model import scene_bounds  # noqa: E402
 from skelcsp.schemas.geometry import Pose, wrap_angle  # noqa: E402
 from skelcsp.plugins import load_backend  # noqa: E402
 from skelcsp.schemas.load import builtin  # noqa: E402
@@ -254,19 +255,8 @@ class Drawer:
         self.compiled, self.rng = compiled, rng
         self.model = compiled.model
         scene = compiled.scene
-        xs, ys = [], []
-        for p in scene.planes.values():
-            r = math.hypot(*p.size) / 2
-            xs += [p.center[0] - r, p.center[0] + r]
-            ys += [p.center[1] - r, p.center[1] + r]
-        for name in list(scene.objects) + list(scene.obstacles):
-            x, y, _ = scene.body_center(name)
-            xs.append(x)
-            ys.append(y)
-        for rs in scene.robots.values():
-            xs.append(rs.base[0])
-            ys.append(rs.base[1])
-        self.bounds = (min(xs) - 0.5, max(xs) + 0.5, min(ys) - 0.5, max(ys) + 0.5)
+        x0, x1, y0, y1 = scene_bounds(scene, [rs.base[:2] for rs in scene.robots.values()])
+        self.bounds = (x0 - 0.5, x1 + 0.5, y0 - 0.5, y1 + 0.5)
         self.order = self.model.static_order()
 
     def _base(self, domain: list) -> PoseCandidate:

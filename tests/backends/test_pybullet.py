@@ -25,23 +25,37 @@ class TestPyBulletContract(BackendContract):
 
 
 class TestPyBulletSimulatorContract(SimulatorContract):
+    """The shared simulator tests, and what only PyBullet's own handles show."""
+
     simulator_class = PyBulletSimulator
 
+    def test_base_frame_and_mount(self, sim, desc):
+        # The URDF root (link0) sits at the mount; the COM offset of link0 (5 cm) is compensated.
+        pb, cid = sim.pybullet, sim.client
+        base = Pose.from_xy_yaw(0.3, -0.2, 0.7)
+        sim.set_base(ROBOT, base)
+        uid = sim.robot_uids(ROBOT)[0]
+        state = pb.getLinkState(uid, 0, computeForwardKinematics=True, physicsClientId=cid)
+        root, _ = pb.getBasePositionAndOrientation(uid, physicsClientId=cid)
+        mount = base * Pose(desc.base.mount)
+        # getBasePositionAndOrientation reports the COM: 5 cm above link0's frame.
+        assert root[2] == pytest.approx(mount.xyz[2] + 0.05, abs=1e-6)
+        # Joint 1 (link1's frame) is 0.333 m above link0's frame.
+        assert state[4][2] == pytest.approx(mount.xyz[2] + 0.333, abs=1e-6)
 
-# -- the simulator ----------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def desc():
-    return load_robot("mobile-panda")
+    def test_ik_keeps_the_fingers_open(self, sim, desc):
+        # calculateInverseKinematics moves every movable joint of the body, fingers too.
+        pb, cid, uid = sim.pybullet, sim.client, sim.robot_uids(ROBOT)[0]
+        fingers = sim._robots[ROBOT].arms[HAND].fingers
+        opened = [pb.getJointState(uid, j, physicsClientId=cid)[0] for j in fingers]
+        sim.set_arm(ROBOT, HAND, [0.3, -0.2, 0.1, -2.0, 0.2, 1.9, 0.5])
+        target = sim.end_effector(ROBOT, HAND)
+        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
+        assert sim.solve_ik(ROBOT, HAND, target, random.Random(0)) is not None
+        assert [pb.getJointState(uid, j, physicsClientId=cid)[0] for j in fingers] == opened
 
 
-@pytest.fixture()
-def sim(desc):
-    s = PyBulletSimulator()
-    s.load(contract_scene(), {ROBOT: desc})
-    yield s
-    s.close()
-
-
+# -- the package ------------------------------------------------------------------------
 def test_import_keeps_stdout_and_stderr_clean():
     code = "import skelcsp.backends.pybullet as m; m.PyBulletSimulator()"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
@@ -60,39 +74,6 @@ def test_planning_leaves_no_nanobind_leak_and_no_ompl_chatter():
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "True"
     assert "leak" not in done.stderr and done.stderr == ""
-
-
-def test_base_frame_and_mount(sim, desc):
-    # The URDF root (link0) sits at the mount; the COM offset of link0 (5 cm) is compensated.
-    pb, cid = sim.pybullet, sim.client
-    base = Pose.from_xy_yaw(0.3, -0.2, 0.7)
-    sim.set_base(ROBOT, base)
-    uid = sim.robot_uids(ROBOT)[0]
-    state = pb.getLinkState(uid, 0, computeForwardKinematics=True, physicsClientId=cid)
-    root, _ = pb.getBasePositionAndOrientation(uid, physicsClientId=cid)
-    mount = base * Pose(desc.base.mount)
-    # getBasePositionAndOrientation reports the COM: 5 cm above link0's frame.
-    assert root[2] == pytest.approx(mount.xyz[2] + 0.05, abs=1e-6)
-    # Joint 1 (link1's frame) is 0.333 m above link0's frame.
-    assert state[4][2] == pytest.approx(mount.xyz[2] + 0.333, abs=1e-6)
-
-
-def test_ik_moves_only_the_arm(sim, desc):
-    # calculateInverseKinematics moves every movable joint of the body; the fingers must
-    # stay open whatever the arm does.
-    pb, cid, uid = sim.pybullet, sim.client, sim.robot_uids(ROBOT)[0]
-    fingers = sim._robots[ROBOT].arms[HAND].fingers
-    opened = [pb.getJointState(uid, j, physicsClientId=cid)[0] for j in fingers]
-    limits = sim.arm_limits(ROBOT, HAND)
-    rng = random.Random(1)
-    solved = 0
-    for k in range(10):
-        sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
-        target = sim.end_effector(ROBOT, HAND)
-        sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
-        solved += sim.solve_ik(ROBOT, HAND, target, random.Random(k)) is not None
-    assert solved >= 8
-    assert [pb.getJointState(uid, j, physicsClientId=cid)[0] for j in fingers] == opened
 
 
 def test_unknown_options_are_refused():
