@@ -9,13 +9,13 @@ import sys
 import numpy as np
 import pytest
 
-from skelcsp.pictures.render import keyframes, load_result, render_domain, render_frames, render_result, render_scene
-from skelcsp.pictures.render import result_poses
+from skelcsp.pictures.render import (keyframes, load_result, render_domain, render_frames, render_result,
+                                     render_scene, result_poses)
 from skelcsp.backends.pybullet.studio import Canvas, Camera, write_png
 from skelcsp.cli import main
 from skelcsp.compiler import check, compile_skeleton, options_from
 from skelcsp.schemas.errors import SkelcspError
-from skelcsp.plugins import load_backend
+from skelcsp.plugins import open_backend
 from skelcsp.schemas.load import builtin
 
 from tests.render.png import difference, read_png
@@ -28,15 +28,17 @@ def run(*args, cwd=None):
                           timeout=600, cwd=cwd)
 
 
+def solve(scene=None):
+    """An example (default: the built-in one), compiled and checked on PyBullet."""
+    compiled = compile_skeleton(scene=scene)
+    with open_backend("pybullet", compiled.scene, compiled.model.robots, seed=0) as backend:
+        return compiled, check(compiled, backend, options_from("paper"))
+
+
 @pytest.fixture(scope="module")
 def solved():
     """The built-in example, compiled and solved once (about 3 s)."""
-    compiled = compile_skeleton()
-    backend = load_backend("pybullet")(compiled.scene, compiled.model.robots, seed=0)
-    try:
-        result = check(compiled, backend, options_from("paper"))
-    finally:
-        backend.close()
+    compiled, result = solve()
     assert result.status == "feasible"
     return compiled, result
 
@@ -208,12 +210,7 @@ def test_frames_one_per_key_pose(solved, tmp_path):
 
 
 def test_infeasible_result_shows_the_failing_domain(tmp_path):
-    compiled = compile_skeleton(scene=EXAMPLES / "table2-blocked.yaml")
-    backend = load_backend("pybullet")(compiled.scene, compiled.model.robots, seed=0)
-    try:
-        result = check(compiled, backend, options_from("paper"))
-    finally:
-        backend.close()
+    compiled, result = solve(EXAMPLES / "table2-blocked.yaml")
     assert result.status == "infeasible"
     info = render_result(compiled, result, tmp_path / "r.png")
     assert len(info.rows) == len(result.domains[result.failure["variable"]])
