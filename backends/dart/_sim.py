@@ -15,7 +15,7 @@ checking: no :class:`dartpy.simulation.World` is stepped, so there is none at al
   and IK controls the tool point (see :meth:`DartSimulator._make_hand`).
 
 Collision checking uses DART's FCL detector (the Bullet detector inside DART is about 60x
-slower, see NOTES). FCL treats meshes as triangle soups: they are *hollow*, unlike
+slower, see docs/backends.md). FCL treats meshes as triangle soups: they are *hollow*, unlike
 PyBullet's convex hulls, so a body entirely inside a link mesh does not collide with it.
 Boxes and cylinders are FCL primitives and solid.
 
@@ -40,25 +40,19 @@ from typing import Iterator, Sequence
 import dartpy as dart
 import numpy as np
 
+from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
+from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
+from skelcsp.backends.scene_model import parking_spot, plane_boxes
+from skelcsp.backends.simulator import Simulator
 from skelcsp.schemas.errors import did_you_mean
-from skelcsp.schemas.geometry import Pose
-from skelcsp.backends.robot_files import allowed_pairs, missing_meshes, resolve_urdf
+from skelcsp.schemas.geometry import Pose, quat_matrix, rotation_angle, wrap_angle
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
-__all__ = ["DartSimulator", "resolve_urdf"]
+__all__ = ["DartSimulator"]
 
 Config = tuple[float, ...]
 
-#: Name of the body carrying the base's collision box ("<robot>/base").
-BASE_LINK = "base"
-#: Table legs: side of the square section and inset from the top's corners, m (the
-#: same as the PyBullet backend's, so both check the same tables).
-LEG_SIDE = 0.04
-LEG_INSET = 0.03
-#: Where a movable object waits while it is out of the world (held elsewhere): far
-#: below the floor, apart from every other parked object.
-_PARK = (1000.0, 1000.0, -50.0)
 
 # Forward-kinematics acceptance of an IK solution (the Simulator contract).
 _POS_TOL = 1e-3
@@ -69,13 +63,10 @@ _ROT_TOL = 0.01
 _IK_LINEAR_BOUND = 1e-4
 _IK_ANGULAR_BOUND = 1e-3
 # DART's defaults weight the angular error 0.4 (against 1.0 for the linear one), clamp
-# the task-space error to length 1 and each joint step to 0.2 rad. On 1280 grasp-like
-# targets (16 back-offs along 80 approach lines, one descent from the description's IK
-# seed, as GeometricBackend asks; mobile-panda with its 0.25 m mount) they solved 611
-# and jumped to another IK branch between neighbouring back-offs 24 times; with equal
-# weights, an error clamp of 0.5 and 0.4 rad steps: 638 solved, no jump, 1.0 ms median
-# (PyBullet's proposal + DLS: 672, no jump, 1.4 ms).
-# Branch consistency matters: a pre-grasp and its grasp on different branches have no
+# the task-space error to length 1 and each joint step to 0.2 rad. Equal weights, an
+# error clamp of 0.5 and 0.4 rad steps solve more grasp-like targets and keep
+# neighbouring back-offs on one IK branch (measured in docs/backends.md). Branch
+# consistency matters: a pre-grasp and its grasp on different branches have no
 # straight joint-space motion between them, and their path check then plans (or times out).
 _IK_ANGULAR_WEIGHT = 1.0
 _IK_ERROR_CLAMP = 0.5
@@ -94,22 +85,13 @@ def _iso(matrix: np.ndarray) -> "dart.math.Isometry3":
 
 
 def _pose_matrix(pose: Pose) -> np.ndarray:
-    """``pose`` as a 4x4 matrix with an exactly orthonormal rotation.
-
-    A :class:`Pose` keeps its quaternion rounded to 6 digits, so its length is off 1 by
-    up to ~1e-6 and ``Pose.matrix()`` is not quite a rotation. DART 6.20's
-    ``Joint::setTransformFromParentBodyNode`` then rejects the transform (logging
-    "Non-finite transform rejected ... Keeping existing transform") and the body
-    silently stays where it was; measured: 79 of 200 random base poses. Renormalising
-    the quaternion first gives a rotation DART accepts.
-    """
-    x, y, z, w = np.asarray(pose.quat, dtype=float) / np.linalg.norm(pose.quat)
+    """``pose`` as a 4x4 matrix with an exactly orthonormal rotation (``quat_matrix``
+    normalises the rounded quaternion). DART 6.20's
+    ``Joint::setTransformFromParentBodyNode`` rejects a transform that is not quite a
+    rotation (logging "Non-finite transform rejected ... Keeping existing transform")
+    and the body silently stays where it was (docs/backends.md)."""
     m = np.eye(4)
-    m[:3, :3] = [
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ]
+    m[:3, :3] = quat_matrix(pose.quat)
     m[:3, 3] = pose.xyz
     return m
 
@@ -120,11 +102,6 @@ def _xyz_yaw(x: float, y: float, z: float, yaw: float = 0.0) -> np.ndarray:
     m[:2, :2] = [[c, -s], [s, c]]
     m[:3, 3] = (x, y, z)
     return m
-
-
-def _rotation_error(a: np.ndarray, b: np.ndarray) -> float:
-    cos = (np.trace(a.T @ b) - 1.0) / 2.0
-    return math.acos(max(-1.0, min(1.0, cos)))
 
 
 @contextlib.contextmanager
@@ -146,17 +123,14 @@ def _quiet_stderr() -> Iterator[None]:
         os.close(devnull)
 
 
-def _collision_only(urdf: Path) -> tuple[str, dict[str, int]]:
-    """The URDF text without ``<visual>`` elements, and the number of collision
-    elements per link. Nothing here renders, and the visual meshes are most of the
-    parse time (0.33 s against 0.03 s for the Panda)."""
+def _without_visuals(urdf: Path) -> str:
+    """The URDF text without ``<visual>`` elements: nothing here renders, and the visual
+    meshes are most of the parse time (docs/backends.md)."""
     tree = ET.parse(urdf)
-    collisions: dict[str, int] = {}
     for link in tree.getroot().iter("link"):
         for visual in link.findall("visual"):
             link.remove(visual)
-        collisions[link.get("name")] = len(link.findall("collision"))
-    return ET.tostring(tree.getroot(), encoding="unicode"), collisions
+    return ET.tostring(tree.getroot(), encoding="unicode")
 
 
 # -- the model --------------------------------------------------------------------------
@@ -194,7 +168,6 @@ class _Robot:
     base_joint: object
     hands: dict[str, _Hand] = field(default_factory=dict)
     links: dict[str, object] = field(default_factory=dict)
-    parent: dict[str, str] = field(default_factory=dict)            # link -> parent link
 
 
 @dataclass
@@ -210,7 +183,7 @@ class _Proxies:
     unit_of_frame: dict[int, int]  # id() of a proxy node -> unit index
 
 
-class DartSimulator:
+class DartSimulator(Simulator):
     """The :class:`~skelcsp.backends.simulator.Simulator` primitives on dartpy.
 
     ``ik_iterations`` bounds the gradient steps of each IK solve (the number of
@@ -218,6 +191,8 @@ class DartSimulator:
     """
 
     name = "dart"
+    single_descent_ik = True
+    skips_self_collisions = True
 
     def __init__(self, *, ik_iterations: int = 150):
         if ik_iterations < 1:
@@ -264,7 +239,7 @@ class DartSimulator:
             self._add_body(name, body, scene)
         for i, (name, body) in enumerate(scene.objects.items()):
             self._objects[name] = self._add_body(name, body, scene).getRootJoint()
-            self._parking[name] = _xyz_yaw(_PARK[0] + 10.0 * i, _PARK[1], _PARK[2])
+            self._parking[name] = _xyz_yaw(*parking_spot(i))
         for name, placed in scene.robots.items():
             if name not in robots:
                 raise KeyError(f"no robot description for {name!r}")
@@ -321,19 +296,8 @@ class DartSimulator:
 
     def _add_plane(self, name: str, plane: Plane) -> None:
         _, body = self._fixed_skeleton(name, _xyz_yaw(*plane.center, 0.0, plane.yaw))
-        sx, sy = plane.size
-        top_z = plane.height - plane.thickness / 2
-        self._add_shape(name, body, dart.dynamics.BoxShape(np.array([sx, sy, plane.thickness])),
-                        _xyz_yaw(0.0, 0.0, top_z))
-        leg_height = plane.height - plane.thickness
-        if plane.legs and leg_height > 0:
-            ox = max(0.0, sx / 2 - LEG_INSET - LEG_SIDE / 2)
-            oy = max(0.0, sy / 2 - LEG_INSET - LEG_SIDE / 2)
-            for dx in (-1, 1):
-                for dy in (-1, 1):
-                    self._add_shape(name, body,
-                                    dart.dynamics.BoxShape(np.array([LEG_SIDE, LEG_SIDE, leg_height])),
-                                    _xyz_yaw(dx * ox, dy * oy, leg_height / 2))
+        for size, centre in plane_boxes(plane):
+            self._add_shape(name, body, dart.dynamics.BoxShape(np.array(size, float)), _xyz_yaw(*centre))
 
     def _add_body(self, name: str, body: Body, scene: Scene):
         x, y, z = scene.body_center(name)
@@ -349,7 +313,9 @@ class DartSimulator:
         if name in self._bodies or name in self._robots:
             raise ValueError(f"two scene bodies are named {name!r}")
         urdf, package_dirs = resolve_urdf(desc.urdf, desc.source)
-        text, collision_counts = _collision_only(urdf)
+        text = _without_visuals(urdf)
+        tree = LinkTree.from_urdf(urdf)
+        collision_counts = tree.collisions
         if BASE_LINK in collision_counts:
             raise ValueError(f"{urdf} has a link named {BASE_LINK!r}, the name of the base box")
         loader = dart.utils.DartLoader()
@@ -385,15 +351,10 @@ class DartSimulator:
         root_joint.setTransformFromParentBodyNode(_iso(_xyz_yaw(*desc.base.mount, desc.base.mount_yaw)))
 
         robot = _Robot(name, skeleton, base_joint)
-        for link in desc.ignore_links:
-            if link not in collision_counts:
-                raise KeyError(f"robot {desc.name!r}: ignore_links names unknown link {link!r}: "
-                               f"{did_you_mean(link, collision_counts)}")
+        allowed = allowed_self_collisions(desc, tree)
         for i in range(skeleton.getNumBodyNodes()):
             body = skeleton.getBodyNode(i)
             robot.links[body.getName()] = body
-            if body.getParentBodyNode() is not None:
-                robot.parent[body.getName()] = body.getParentBodyNode().getName()
             if body.getName() in desc.ignore_links:
                 # Out of every collision group: its shapes are never registered as units.
                 for shape in body.getShapeNodes():
@@ -413,46 +374,10 @@ class DartSimulator:
                 self._add_unit(f"{name}/{body.getName()}", name, shape)
 
         skeleton.enableSelfCollisionCheck()
+        # DART's own adjacency check knows only parent links; the pairs to skip come from
+        # robot_model (the same in every engine) and are blacklisted.
         skeleton.disableAdjacentBodyCheck()
-        # Adjacent links never count: a link and its nearest ancestor that has collision
-        # geometry. DART's own adjacency check looks at the parent only, and the Panda's
-        # link7 and hand are joined through the shapeless link8 (as in the PyBullet
-        # backend).
-        shaped = {n for n, b in robot.links.items()
-                  if any(s.hasCollisionAspect() for s in b.getShapeNodes())}
-        for link in shaped:
-            up = robot.parent.get(link)
-            while up is not None and up not in shaped:
-                up = robot.parent.get(up)
-            if up is not None:
-                self._filter.addBodyNodePairToBlackList(robot.links[link], robot.links[up])
-        # Links that no hand's arm joint moves relative to each other never change their
-        # contact: their pairs are not checked (as in the PyBullet backend).
-        moving = {j for h in desc.hands.values() for j in h.arm_joints}
-        group = {link: link for link in robot.links}
-
-        def root(link: str) -> str:
-            while group[link] != link:
-                link = group[link]
-            return link
-
-        for link, body in robot.links.items():
-            up = robot.parent.get(link)
-            if up is not None and body.getParentJoint().getName() not in moving:
-                group[root(link)] = root(up)
-        rigid: dict[str, list[str]] = {}
-        for link in robot.links:
-            if link in shaped:
-                rigid.setdefault(root(link), []).append(link)
-        for links in rigid.values():
-            for i, a in enumerate(links):
-                for b in links[i + 1:]:
-                    self._filter.addBodyNodePairToBlackList(robot.links[a], robot.links[b])
-        explicit, from_srdf = allowed_pairs(desc)
-        for a, b in explicit:
-            self._filter.addBodyNodePairToBlackList(self._link(robot, a), self._link(robot, b))
-        for a, b in from_srdf:
-            # An SRDF may name links this URDF lacks: those can never touch anything.
+        for a, b in map(tuple, allowed):
             if a in robot.links and b in robot.links:
                 self._filter.addBodyNodePairToBlackList(robot.links[a], robot.links[b])
 
@@ -621,7 +546,7 @@ class DartSimulator:
             q = r.skeleton.getPositions(h.dofs)
             if not all(math.isfinite(v) for v in q):
                 continue
-            wrapped = [v if bounded else math.remainder(v, 2 * math.pi)
+            wrapped = [v if bounded else wrap_angle(v)
                        for v, bounded in zip(q, h.bounded)]
             if not all(lo - 1e-9 <= v <= hi + 1e-9 for v, (lo, hi), bounded
                        in zip(wrapped, h.limits, h.bounded) if bounded):
@@ -629,7 +554,7 @@ class DartSimulator:
             r.skeleton.setPositions(h.dofs, np.asarray(wrapped, dtype=float))
             reached = self._ee_matrix(h)
             if (np.linalg.norm(reached[:3, 3] - goal[:3, 3]) <= tolerance[0]
-                    and _rotation_error(reached[:3, :3], goal[:3, :3]) <= tolerance[1]):
+                    and rotation_angle(reached[:3, :3].T @ goal[:3, :3]) <= tolerance[1]):
                 return tuple(float(v) for v in wrapped)
         r.skeleton.setPositions(h.dofs, start)
         return None
