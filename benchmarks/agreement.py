@@ -53,8 +53,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from example import run_once  # noqa: E402  (benchmarks/example.py)
 
-from skelcsp.compiler import PoseCandidate, compile_skeleton  # noqa: E402
-from skelcsp.compiler._constraints import PredicateConstraint, resolve  # noqa: E402
+from skelcsp.compiler import PoseCandidate, PredicateConstraint, compile_skeleton, resolve  # noqa: E402
 from skelcsp.backends.protocol import Verdict  # noqa: E402
 from skelcsp.backends.scene_model import scene_bounds  # noqa: E402
 from skelcsp.schemas.geometry import Pose, wrap_angle  # noqa: E402

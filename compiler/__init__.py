@@ -10,6 +10,7 @@ The compiler never imports a simulator: :func:`check` takes any backend instance
 
 from skelcsp.compiler._arrangement import check_scene, scene_problems
 from skelcsp.compiler._check import Progress, check
+from skelcsp.compiler._constraints import PredicateConstraint, resolve
 from skelcsp.compiler._contract import load_catalogue, load_domain
 from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._problem import CompiledProblem, compile_skeleton
@@ -22,4 +23,4 @@ from skelcsp.compiler._verify import Disagreement, verify
 __all__ = ["compile_skeleton", "check", "Progress", "verify", "CompiledProblem", "Result", "Disagreement",
            "PoseCandidate", "placement_grid", "SolverOptions", "PRESETS", "ORDERINGS", "PROPAGATIONS",
            "options_from", "load_robots", "load_domain", "load_catalogue", "VerdictMemo", "check_scene",
-           "scene_problems"]
+           "scene_problems", "PredicateConstraint", "resolve"]

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skelcsp.schemas.geometry import Pose
+from skelcsp.schemas.geometry import Pose, resting_height, wrap_angle
 from skelcsp.schemas.scene import BackOff, Body, Grasp, Grid, Lift, Plane, Ring
 
 __all__ = ["PoseCandidate", "GRASP_SAMPLERS", "sample", "grasps", "backed_off", "lifted", "base_ring",
@@ -42,12 +42,6 @@ def _angles(n: int):
     return [2 * math.pi * i / n for i in range(n)]
 
 
-def _wrap(a: float) -> float:
-    # [-pi, pi): OMPL's SE(2) bounds exclude pi itself (docs/solver.md), and base poses
-    # are the start and goal states of base path planning.
-    return (a + math.pi) % (2 * math.pi) - math.pi
-
-
 def _deg(a: float) -> str:
     return f"{math.degrees(a):.0f}°"
 
@@ -59,7 +53,7 @@ def base_ring(settings: Ring, center_xy: tuple[float, float], target: str) -> li
         for theta in _angles(settings.angles):
             x = center_xy[0] + d * math.cos(theta)
             y = center_xy[1] + d * math.sin(theta)
-            out.append(PoseCandidate("base_pose", Pose.from_xy_yaw(x, y, _wrap(theta + math.pi)),
+            out.append(PoseCandidate("base_pose", Pose.from_xy_yaw(x, y, wrap_angle(theta + math.pi)),
                                      None, f"ring of {target} d={d:.2f} θ={_deg(theta)}"))
     return out
 
@@ -170,7 +164,7 @@ def placement_grid(settings: Grid, plane: Plane, plane_name: str, body: Body, ya
     def steps(n, half):
         return [0.0] if n == 1 else [-half + 2 * half * i / (n - 1) for i in range(n)]
 
-    z = plane.height + body.height / 2 + 0.001
+    z = resting_height(plane.height, body.height)
     for i, u in enumerate(steps(settings.rows, hx)):
         for j, v in enumerate(steps(settings.columns, hy)):
             x = plane.center[0] + cy * u - sy * v

@@ -16,6 +16,7 @@ from pydantic.json_schema import SkipJsonSchema
 from skelcsp.schemas._validate import validate
 from skelcsp.schemas._yaml import Located, _dotted
 from skelcsp.schemas.errors import Diagnostic
+from skelcsp.schemas.geometry import resting_height
 
 __all__ = ["Scene", "RobotInScene", "HandInScene", "Plane", "Body", "Sampling", "Grasp", "Ring", "BackOff",
            "Lift", "Grid", "SAMPLING_PRESETS"]
@@ -243,8 +244,7 @@ class Scene(_Strict):
         if body.xyz is not None:
             return body.xyz
         plane = self.planes[body.on]
-        # A hair of clearance so a resting object does not start in contact.
-        return (body.xy[0], body.xy[1], plane.height + body.height / 2 + 0.001)
+        return (body.xy[0], body.xy[1], resting_height(plane.height, body.height))
 
     def object_pose_ref(self, name: str) -> str:
         return self.objects[name].pose_ref or f"Oinit_{name}"
