@@ -17,7 +17,7 @@ from skelcsp.schemas.errors import InputError, PluginError, SkelcspError
 __all__ = ["main"]
 
 _COMMAND_MODULES = ["skelcsp.cli.check", "skelcsp.cli.files", "skelcsp.cli.plugins", "skelcsp.cli.render",
-                    "skelcsp.cli.plan", "skelcsp.cli.bench"]
+                    "skelcsp.cli.plan", "skelcsp.cli.bench", "skelcsp.cli.batch"]
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -9,9 +9,9 @@ import sys
 import time
 
 from skelcsp.cli._common import EXIT_INFEASIBLE as EXIT_FAILED, EXIT_INPUT, EXIT_OK
-from skelcsp.evaluation import (DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, OBSTACLES, QUICK, SKELETONS, Cell,
-                                Progress, build_plan, code_state, dedup_configs, make_report, render_table,
-                                run_plan, select_cells, write_plots)
+from skelcsp.evaluation import (DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, OBSTACLES, QUICK, SKELETONS,
+                                build_plan, code_state, dedup_configs, describe, make_report, render_table,
+                                run_plan, select_cells, write_plots, write_scenes)
 
 __all__ = ["register"]
 
@@ -55,6 +55,8 @@ def _cmd_bench(args) -> int:
 
 
 def _bench(args) -> int:
+    from skelcsp.batch import Progress
+
     quick = args.quick
     skeletons = _choices(args.skeletons, SKELETONS, "--skeletons", QUICK["skeletons"] if quick else SKELETONS)
     domains = _choices(args.domains, DOMAINS, "--domains", QUICK["domains"] if quick else DOMAINS)
@@ -97,7 +99,7 @@ def _bench(args) -> int:
         configs, canonical = dedup_configs(figures)
         plan = build_plan(cells, configs, seeds)
         if args.scenes:
-            _write_scenes(args.scenes, cells, seeds)
+            write_scenes(args.scenes, cells, seeds)
         print(f"skelcsp bench: {len(plan)} runs ({len(cells)} cells x {len(configs)} configurations x "
               f"{len(seeds)} seeds), {jobs} at a time, timeout {timeout:g} s", file=sys.stderr)
         settings = {"backend": args.backend, "seeds": list(seeds), "timeout": timeout, "jobs": jobs,
@@ -105,7 +107,8 @@ def _bench(args) -> int:
         code_before = code_state()
         start = time.perf_counter()
         try:
-            records = run_plan(plan, args.backend, timeout, jobs, Progress(len(plan)))
+            with Progress(len(plan), describe=describe, unit="run") as progress:
+                records = run_plan(plan, args.backend, timeout, jobs, progress)
         except KeyboardInterrupt:
             print("\nskelcsp bench: interrupted", file=sys.stderr)
             return 130
@@ -144,22 +147,6 @@ def _fail_unless_backend_loads(name: str, quiet_stdout: bool) -> None:
 
     with _stdout_to_stderr(quiet_stdout):   # importing pybullet prints to fd 1
         load_backend(name)                  # PluginError -> exit 2 in skelcsp.cli.main
-
-
-def _write_scenes(outdir: str, cells: list[Cell], seeds) -> None:
-    """Each generated scene as YAML, for ``skelcsp check --scene`` on one cell."""
-    import yaml
-
-    from skelcsp.evaluation.scenegen import generate_scene
-
-    os.makedirs(outdir, exist_ok=True)
-    for d, o in sorted({(c.domain, c.obstacles) for c in cells}):
-        for seed in seeds:
-            scene = generate_scene(OBSTACLES[o], seed=seed, domain=d)
-            path = os.path.join(outdir, f"{d}-{o}-seed{seed}.yaml")
-            with open(path, "w", encoding="utf-8") as fh:
-                fh.write(f"# skelcsp bench scene: domain {d}, obstacle level {o}, seed {seed}\n")
-                yaml.safe_dump(scene.model_dump(mode="json", exclude_none=True), fh, sort_keys=False)
 
 
 def register(subparsers) -> None:

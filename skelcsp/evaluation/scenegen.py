@@ -47,7 +47,7 @@ from itertools import combinations
 from skelcsp.schemas.scene import Body, Plane, Scene
 
 __all__ = ["generate_scene", "keep_clear_zones", "Zone", "OBSTACLE_LEVELS", "footprint_radius",
-           "HAND_CLEARANCE", "PLACEMENT_GAP"]
+           "HAND_CLEARANCE", "PLACEMENT_GAP", "save_scene"]
 
 #: Table 11: obstacles on each table.
 OBSTACLE_LEVELS = {"O1": 0, "O2": 3, "O3": 6}
@@ -251,3 +251,13 @@ def generate_scene(obstacles: int, *, seed: int, domain: str = "D1", base: Scene
             taken.append(((u, v), r))
     data["obstacles"] = {n: b.model_dump(mode="json", exclude_none=True) for n, b in placed.items()}
     return Scene.model_validate(data)
+
+
+def save_scene(scene: Scene, path: str, comment: str = "") -> None:
+    """Write ``scene`` as the YAML that ``skelcsp check --scene`` reads (a ``#`` comment first)."""
+    import yaml
+
+    with open(path, "w", encoding="utf-8") as fh:
+        if comment:
+            fh.write(f"# {comment}\n")
+        yaml.safe_dump(scene.model_dump(mode="json", exclude_none=True), fh, sort_keys=False)

@@ -263,17 +263,6 @@ def test_summary_orders_series_against_the_paper():
     assert [x["path_checks"] for x in fig["series"]] == [1.0, 4.0, 2.0]
 
 
-def test_progress_writes_plain_lines_when_not_a_terminal(capsys):
-    import io
-
-    out = io.StringIO()
-    p = bench.Progress(2, stream=out)
-    p.update({"cell": "P1-D1-O1", "config": "paper", "seed": 0, "status": "feasible"})
-    p.update({"cell": "P1-D1-O1", "config": "mrv", "seed": 0, "status": "timeout"})
-    lines = out.getvalue().splitlines()
-    assert len(lines) == 2 and "2/2" in lines[1] and "\r" not in out.getvalue() and "T1" in lines[1]
-
-
 # -- the command -----------------------------------------------------------------------
 @pytest.mark.parametrize("argv, message", [
     (["--seeds", "0,x"], "--seeds"),
@@ -362,12 +351,37 @@ def test_load_of_a_bad_file_exits_2(tmp_path, capsys):
 def test_a_run_is_a_function_of_its_seed():
     # Two fresh worker processes on the same spec make the same search. P1 on the empty
     # scene: every path query there succeeds, so no planner time limit can flip one.
-    import threading
-
     (cell,) = bench.select_cells(("P1",), ("D1",), ("O1",))
     configs, _ = bench.dedup_configs((9,))
     spec = bench.RunSpec(cell, configs[0], 1)
-    a, b = (bench.run_one(spec, "pybullet", 60.0, set(), threading.Lock()) for _ in range(2))
+    a, b = bench.run_plan([spec, spec], "pybullet", 60.0, jobs=2)
     assert a["status"] == b["status"] == "feasible", (a.get("error"), b.get("error"))
+    assert a["process_seconds"] > 0 and a["setup_seconds"] > 0
     keys = ("path_checks", "pose_checks", "nodes", "backtracks", "cache_hits")
     assert {k: a["stats"][k] for k in keys} == {k: b["stats"][k] for k in keys}
+
+
+def test_a_run_is_a_batch_job_on_the_written_scene(tmp_path):
+    cells = bench.select_cells(("P2",), ("D2",), ("O3",))
+    configs, _ = bench.dedup_configs((13,))
+    plan = bench.build_plan(cells, configs, (4,))
+    scenes = bench.write_scenes(str(tmp_path), cells, (4,))
+    assert list(scenes) == [("D2", "O3", 4)]
+    jobs = bench.plan_jobs(plan, "dart", 9.0, scenes)
+    by = {plan[j.id].config.name: j for j in jobs}
+    assert by["lozano-perez"].preset == "lozano-perez" and by["paper"].ordering is None
+    assert all(j.scene == scenes[("D2", "O3", 4)] and j.seed == 4 and j.timeout == 9.0 and j.backend == "dart"
+               and j.skeleton.endswith("p2.yaml") for j in jobs)
+
+
+def test_a_killed_run_is_a_timeout_and_a_crash_an_error():
+    (cell,) = bench.select_cells(("P1",), ("D1",), ("O1",))
+    spec = bench.RunSpec(cell, bench.dedup_configs((9,))[0][0], 0)
+    from skelcsp.batch.worker import error_result
+
+    from skelcsp.evaluation.runner import _record
+
+    killed = _record(spec, error_result(0, "no result", "worker-timeout", seconds=80.0), 20.0)
+    assert (killed["status"], killed["killed"], killed["stats"]) == ("timeout", True, {"seconds": 20.0})
+    crashed = _record(spec, error_result(0, "the worker died of SIGSEGV", "worker-died"), 20.0)
+    assert crashed["status"] == "error" and "SIGSEGV" in crashed["error"]
