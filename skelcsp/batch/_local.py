@@ -34,7 +34,7 @@ def _run(job: Job) -> dict:
     return _worker.run(job)
 
 
-def died(exitcode: int | None) -> str:
+def _died(exitcode: int | None) -> str:
     """Why a worker process ended, in words."""
     if exitcode is not None and exitcode < 0:
         try:
@@ -65,7 +65,7 @@ def run_local(jobs: list[Job], workers: int, *, isolate: bool = False, grace: fl
             except FutureTimeout:
                 yield overdue_result(job, grace, host)
             except pebble.ProcessExpired as exc:
-                yield error_result(job.id, f"{died(exc.exitcode)} while running this job; it was replaced",
+                yield error_result(job.id, f"{_died(exc.exitcode)} while running this job; it was replaced",
                                    "worker-died", f"{host}:{exc.pid}")
             except Exception as exc:   # the result could not come back (it would not pickle)
                 yield error_result(job.id, f"{type(exc).__name__}: {exc}", "exception", host)

@@ -39,7 +39,7 @@ def run_ray(jobs: list[Job], workers: int | None, *, address: str | None = None,
 
     Uses the Ray this process is connected to, else connects to ``address`` (a cluster),
     else starts a local Ray with ``workers`` CPUs for the run and stops it afterwards.
-    ``workers`` defaults to the CPUs the cluster has."""
+    ``workers`` defaults to, and is at most, the CPUs the cluster has."""
     import ray
     from ray.exceptions import GetTimeoutError, RayActorError
 
@@ -47,7 +47,10 @@ def run_ray(jobs: list[Job], workers: int | None, *, address: str | None = None,
     if started_here:
         ray.init(address=address, num_cpus=workers if address is None else None, include_dashboard=False,
                  log_to_driver=False, logging_level=logging.WARNING)
-    n = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+    # No more actors than CPUs: an actor that cannot be placed would hold its job past the
+    # deadline without ever starting it.
+    cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+    n = min(workers or cpus, cpus)
     actor_class = ray.remote(num_cpus=1, max_restarts=0)(_Actor)
     names: dict = {}
 

@@ -24,14 +24,14 @@ def register(sub) -> None:
         "`skelcsp check --json` prints, the worker and the seconds. See docs/batch.md.")
     p.add_argument("jobs", metavar="JOBS", help="the jobs file (JSON lines)")
     p.add_argument("--out", required=True, metavar="RESULTS", help="the results file (JSON lines)")
-    p.add_argument("--workers", type=int, help="worker processes or Ray actors (default: one per core; "
+    p.add_argument("--workers", type=int, metavar="N", help="worker processes or Ray actors (default: one per core; "
                    "on a Ray cluster, its CPUs)")
     p.add_argument("--engine", default="local", choices=ENGINES, help="where workers run (default: local)")
-    p.add_argument("--address", help="with --engine ray: the cluster's address (default: start a local Ray)")
+    p.add_argument("--address", metavar="ADDR", help="with --engine ray: the cluster's address (default: start a local Ray)")
     p.add_argument("--resume", action="store_true", help="skip the jobs whose ids RESULTS has already")
     p.add_argument("--isolate", action="store_true",
                    help="a fresh process per job (slower: results then never depend on earlier jobs)")
-    p.add_argument("--grace", type=float, default=GRACE,
+    p.add_argument("--grace", type=float, default=GRACE, metavar="S",
                    help=f"seconds past a job's timeout before its worker is stopped (default {GRACE:g})")
     p.set_defaults(run=_batch)
 

@@ -4,9 +4,9 @@ What a learning-for-TAMP project labels with ``skelcsp batch``: many (scene, ske
 pairs, each feasible or not. :func:`write_dataset` writes the scenes as YAML, the
 skeletons, and ``jobs.jsonl`` (one job per pair, paths relative to it) into a folder.
 
-Scene ``i`` has ``i % 7`` obstacles on each table and the seed ``i``; every fourth scene
-is drawn without the generator's keep-clear zones, so obstacles may block the only
-grasps and placements. The skeletons are the paper's P1 and P2 and a P1 that moves
+Scene ``i`` has the seed ``i`` and ``i % 7`` obstacles on each table, except every fourth
+scene: that one is drawn without the generator's keep-clear zones and with ``8 + i % 5``
+obstacles a table, which often block every grasp or placement. The skeletons are the paper's P1 and P2 and a P1 that moves
 ``object02`` instead, which no keep-clear zone protects: together they give feasible and
 infeasible pairs.
 """
@@ -32,7 +32,7 @@ skeleton:
 SKELETONS = {"P1": "examples/table2.yaml", "P2": "examples/p2.yaml", "P1-object02": _OBJECT02}
 
 
-def write_dataset(outdir: str, scenes: int, *, skeletons=tuple(SKELETONS), timeout: float | None = 10.0,
+def write_dataset(outdir: str, scenes: int, *, skeletons=tuple(SKELETONS), timeout: float | None = 5.0,
                   domain: str = "D1") -> str:
     """Write ``scenes`` scenes x ``skeletons`` as a batch into ``outdir``; returns the path
     of its ``jobs.jsonl``. Job ``i`` pairs scene ``i // len(skeletons)`` with skeleton
@@ -54,10 +54,11 @@ def write_dataset(outdir: str, scenes: int, *, skeletons=tuple(SKELETONS), timeo
     with open(jobs, "w", encoding="utf-8") as out:
         for i in range(scenes):
             keep_clear = i % 4 != 3
-            scene = generate_scene(i % 7, seed=i, domain=domain, keep_clear=keep_clear)
+            n = i % 7 if keep_clear else 8 + i % 5
+            scene = generate_scene(n, seed=i, domain=domain, keep_clear=keep_clear)
             rel = f"scenes/s{i:04d}.yaml"
             save_scene(scene, os.path.join(outdir, rel),
-                       f"generated: {i % 7} obstacles per table, seed {i}, keep_clear {keep_clear}")
+                       f"generated: {n} obstacles per table, seed {i}, keep_clear {keep_clear}")
             for name in skeletons:
                 job = {"id": f"s{i:04d}-{name}", "skeleton": f"skeletons/{name}.yaml", "scene": rel, "seed": i}
                 if timeout is not None:

@@ -30,7 +30,7 @@ from skelcsp import batch
 from skelcsp.batch import content
 from skelcsp.evaluation.dataset import write_dataset
 
-__all__ = ["measure"]
+__all__ = ["measure", "compare"]
 
 def _timed_run(jobs, path: str, **kw) -> tuple[float, list[dict], list[float]]:
     """Run ``jobs``, keep the results in ``path``; wall seconds, results, arrival times."""
@@ -44,9 +44,16 @@ def _timed_run(jobs, path: str, **kw) -> tuple[float, list[dict], list[float]]:
     return time.perf_counter() - start, results, arrivals
 
 
-def _differ(a: list[dict], b: list[dict]) -> list:
-    ca, cb = ({r["id"]: content(r) for r in rs} for rs in (a, b))
-    return sorted(i for i in ca if ca[i] != cb.get(i))
+def compare(a: list[dict], b: list[dict]) -> dict:
+    """Two runs of the same jobs: the ids that timed out in either (the search limit is
+    wall-clock, so those runs stopped at different places), and among the others those
+    whose verdicts differ and those whose contents differ at all (bindings, counts)."""
+    ra, rb = ({r["id"]: r for r in rs} for rs in (a, b))
+    timed_out = sorted(i for i in ra if "timeout" in (ra[i]["status"], rb[i]["status"]))
+    rest = [i for i in sorted(ra) if i not in timed_out]
+    return {"compared": len(rest), "timed_out_in_either": len(timed_out),
+            "verdicts_differ": [i for i in rest if ra[i]["status"] != rb[i]["status"]],
+            "contents_differ": [i for i in rest if content(ra[i]) != content(rb[i])]}
 
 
 def _fresh_check_overhead(job, runs: int = 3) -> float:
@@ -77,7 +84,7 @@ def measure(outdir: str, *, with_ray: bool = False, scenes: int = 500) -> dict:
                     "jobs_per_s_1": round(40 / walls[1], 2), "jobs_per_s_2": round(40 / walls[2], 2),
                     "speedup": round(walls[1] / walls[2], 2),
                     "statuses": dict(Counter(r["status"] for r in sets[2])),
-                    "same_content_1_vs_2_workers": len(_differ(sets[1], sets[2])) == 0}
+                    "1_vs_2_workers": compare(sets[1], sets[2])}
 
     # The same job twenty times (ids aside): a repeated scene and seed on one warm worker.
     repeated = [jobs[0].model_copy(update={"id": f"r{i}"}) for i in range(20)]
@@ -94,7 +101,7 @@ def measure(outdir: str, *, with_ray: bool = False, scenes: int = 500) -> dict:
 
     iso_wall, iso, _ = _timed_run(forty, os.path.join(outdir, "forty-isolated.jsonl"), workers=2, isolate=True)
     fig["isolated"] = {"wall_2_workers": round(iso_wall, 1), "jobs_per_s": round(40 / iso_wall, 2),
-                       "differ_from_warm": _differ(sets[2], iso)}
+                       "vs_warm_2_workers": compare(sets[2], iso)}
 
     wall, res, _ = _timed_run(jobs, os.path.join(outdir, "dataset-results.jsonl"), workers=2)
     ids = Counter(r["id"] for r in res)
@@ -116,7 +123,7 @@ def measure(outdir: str, *, with_ray: bool = False, scenes: int = 500) -> dict:
         finally:
             ray.shutdown()
         fig["ray"] = {"init_s": round(init, 1), "wall_2_actors": round(wall, 1), "jobs_per_s": round(40 / wall, 2),
-                      "differ_from_local": _differ(sets[2], res)}
+                      "vs_local_2_workers": compare(sets[2], res)}
     fig["machine"]["load_average_at_end"] = list(os.getloadavg())
     return fig
 

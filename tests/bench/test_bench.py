@@ -385,3 +385,16 @@ def test_a_killed_run_is_a_timeout_and_a_crash_an_error():
     assert (killed["status"], killed["killed"], killed["stats"]) == ("timeout", True, {"seconds": 20.0})
     crashed = _record(spec, error_result(0, "the worker died of SIGSEGV", "worker-died"), 20.0)
     assert crashed["status"] == "error" and "SIGSEGV" in crashed["error"]
+
+
+def test_the_dataset_is_scenes_times_skeletons_as_batch_jobs(tmp_path):
+    from skelcsp.batch import read_jobs
+    from skelcsp.evaluation.dataset import write_dataset
+    from skelcsp.schemas.load import load_scene
+
+    jobs = read_jobs(write_dataset(str(tmp_path), 4, skeletons=("P1", "P1-object02"), timeout=7.0))
+    assert [j.id for j in jobs[:3]] == ["s0000-P1", "s0000-P1-object02", "s0001-P1"] and len(jobs) == 8
+    assert all(j.timeout == 7.0 and j.seed == int(j.id[1:5]) for j in jobs)
+    assert "object02" in (tmp_path / "skeletons" / "P1-object02.yaml").read_text()
+    crowded = load_scene(jobs[-1].scene)         # scene 3: no keep-clear zones, 11 obstacles a table
+    assert len(crowded.obstacles) == 22 and len(load_scene(jobs[0].scene).obstacles) == 0
