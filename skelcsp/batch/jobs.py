@@ -2,7 +2,8 @@
 
 A job line names ``id``, ``skeleton`` and ``scene``, and optionally ``domain``, ``backend``,
 the solver options of ``skelcsp check`` (``preset``, ``ordering``, ``propagation``,
-``preprocessing``, ``constraint_ordering``), ``seed`` and ``timeout``::
+``preprocessing``, ``constraint_ordering``), ``seed``, ``timeout`` and the backend's
+``path_budget``::
 
     {"id": "p1-s0", "skeleton": "plans/p1.yaml", "scene": "scenes/s0.yaml", "seed": 0, "timeout": 30}
 
@@ -16,7 +17,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Iterable, Literal
+from typing import Iterable
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
@@ -36,20 +37,23 @@ class Job(BaseModel):
     domain: str | None = None
     backend: str = "pybullet"
     preset: str = "paper"
-    ordering: Literal["paper", "action", "mrv", "degree", "random"] | None = None
-    propagation: Literal["pose-fc", "fc", "ac", "none"] | None = None
+    ordering: str | None = None
+    propagation: str | None = None
     preprocessing: bool | None = None
     constraint_ordering: bool | None = None
     seed: int = Field(0, ge=0)
     timeout: float | None = Field(None, gt=0, allow_inf_nan=False)
+    path_budget: int | None = Field(None, ge=1)
 
-    @field_validator("preset")
+    @field_validator("preset", "ordering", "propagation")
     @classmethod
-    def _known_preset(cls, value: str) -> str:
-        from skelcsp.compiler import PRESETS
+    def _known_choice(cls, value: str | None, info) -> str | None:
+        from skelcsp import compiler
 
-        if value not in PRESETS:
-            raise ValueError(f"unknown solver preset {value!r}: {did_you_mean(value, PRESETS)}")
+        choices = {"preset": compiler.PRESETS, "ordering": compiler.ORDERINGS,
+                   "propagation": compiler.PROPAGATIONS}[info.field_name]
+        if value is not None and value not in choices:
+            raise ValueError(f"unknown {info.field_name} {value!r}: {did_you_mean(value, choices)}")
         return value
 
     def resolved(self, base: Path) -> "Job":
@@ -59,6 +63,10 @@ class Job(BaseModel):
 
         return self.model_copy(update={"skeleton": absolute(self.skeleton), "scene": absolute(self.scene),
                                        "domain": absolute(self.domain)})
+
+    def backend_options(self) -> dict:
+        """The backend constructor keywords the job asks for (those ``check`` takes)."""
+        return {} if self.path_budget is None else {"path_budget": self.path_budget}
 
     def solver_overrides(self) -> dict:
         """The options that replace the preset's, as :func:`skelcsp.compiler.options_from` takes them."""

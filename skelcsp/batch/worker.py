@@ -143,8 +143,8 @@ class Worker:
     def compiled(self, job: Job):
         """The job's compiled problem; files are read in ``check``'s order (domain, scene,
         skeleton), so the first bad one is the one ``check`` reports."""
-        from skelcsp.compiler import compile_skeleton
-        from skelcsp.schemas.load import load_domain, load_scene
+        from skelcsp.compiler import compile_skeleton, load_domain
+        from skelcsp.schemas.load import load_scene
         from skelcsp.schemas.skeleton import load_skeleton
 
         dkey, skey, kkey = _file_key(job.domain), _file_key(job.scene), _file_key(job.skeleton)
@@ -155,15 +155,17 @@ class Worker:
                                           lambda: compile_skeleton(skeleton, scene=scene, domain=domain))
 
     def _backend_key(self, job: Job) -> tuple:
-        return (job.backend, _file_key(job.domain), _file_key(job.scene), job.seed)
+        return (job.backend, _file_key(job.domain), _file_key(job.scene), job.seed, job.path_budget)
 
     def backend(self, job: Job, compiled):
-        """A backend on the job's scene and seed, kept for the next job that has both."""
+        """A backend on the job's scene, seed and backend options, kept for the next job
+        that has the same."""
         from skelcsp.plugins import load_backend
 
         return self._backends.get_or_make(
             self._backend_key(job),
-            lambda: load_backend(job.backend)(compiled.scene, compiled.model.robots, seed=job.seed))
+            lambda: load_backend(job.backend)(compiled.scene, compiled.model.robots, seed=job.seed,
+                                              **job.backend_options()))
 
     def drop_backend(self, job: Job) -> None:
         """Close and forget the backend of ``job``'s scene and seed."""

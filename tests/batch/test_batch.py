@@ -87,7 +87,8 @@ def test_every_bad_line_is_reported_with_its_line_and_field(files):
                     '{"id": "a", "skeleton": "s.yaml", "scene": "x.yaml"}\n'
                     '{"id": "b", "skeleton": "s.yaml"}\n'
                     '{"id": "c", "skeleton": "s.yaml", "scene": "x.yaml", "preset": "papr", "timeout": -1}\n'
-                    "[1, 2]\n")
+                    "[1, 2]\n"
+                    '{"id": "d", "skeleton": "s.yaml", "scene": "x.yaml", "ordering": "mvr", "path_budget": 0}\n')
     with pytest.raises(InputError) as err:
         batch.read_jobs(path)
     text = [str(p) for p in err.value.problems]
@@ -98,6 +99,8 @@ def test_every_bad_line_is_reported_with_its_line_and_field(files):
     assert any(":6: preset:" in t and "did you mean 'paper'" in t for t in text)
     assert any(":6: timeout:" in t for t in text)
     assert any(":7:" in t and "JSON object" in t for t in text)
+    assert any(":8: ordering:" in t and "did you mean 'mrv'" in t for t in text)
+    assert any(":8: path_budget:" in t for t in text)
 
 
 def test_the_command_exits_2_on_a_bad_jobs_file_and_runs_nothing(files, tmp_path, capsys):
