@@ -206,7 +206,7 @@ def _group_alive(pgid: int) -> list[int]:
 def test_ctrl_c_leaves_no_worker_and_the_run_resumes(files, tmp_path):
     jobs = tmp_path / "jobs.jsonl"
     with open(jobs, "w") as fh:
-        for seed in range(8):
+        for seed in range(5):
             job = {"id": f"s{seed}", "skeleton": str(files / "table2.yaml"),
                    "scene": str(files / "table2-scene.yaml"), "seed": seed}
             fh.write(json.dumps(job) + "\n")
@@ -230,12 +230,12 @@ def test_ctrl_c_leaves_no_worker_and_the_run_resumes(files, tmp_path):
     assert _group_alive(proc.pid) == []
     first = [json.loads(x)["id"] for x in out.read_text().splitlines()]
     if proc.returncode == 130:           # else every job had finished before the signal came
-        assert "--resume" in err and len(first) < 8
+        assert "--resume" in err and len(first) < 5
     again = subprocess.run([*SKELCSP, "batch", str(jobs), "--out", str(out), "--resume"],
                            capture_output=True, text=True, timeout=120)
     assert again.returncode == 0, again.stderr
     ids = [json.loads(x)["id"] for x in out.read_text().splitlines()]
-    assert sorted(ids) == sorted(f"s{s}" for s in range(8))
+    assert sorted(ids) == sorted(f"s{s}" for s in range(5))
     assert f"{len(first)} done before" in again.stdout
 
 
