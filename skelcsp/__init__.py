@@ -13,7 +13,8 @@ Layers, lowest first (each imports only those below it): :mod:`skelcsp.schemas` 
 models), :mod:`skelcsp.backends` (the geometry contract and its simulators),
 :mod:`skelcsp.plugins` (the entry-point registry), :mod:`skelcsp.compiler` (skeleton to
 CSP to verdict), then the applications :mod:`skelcsp.tamp`, :mod:`skelcsp.evaluation`,
-:mod:`skelcsp.pictures`, :mod:`skelcsp.robot_check`, and last the command line.
+:mod:`skelcsp.batch`, :mod:`skelcsp.pictures`, :mod:`skelcsp.robot_check`, and last the
+command line.
 """
 
 from __future__ import annotations
