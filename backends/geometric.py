@@ -34,6 +34,9 @@ end-effector convention of :mod:`skelcsp.schemas.robot`):
   the two hand poses (either may be :data:`TUCK`), carrying what ``world`` says the hand
   holds.
 
+A path verdict that holds carries the path (the planner's waypoints) and the resolution
+it was re-checked at; a hand-pose verdict carries the IK configuration it checked.
+
 Collision semantics: a held object may touch its hand's ``gripper_links`` (the fingers
 close on it); an object resting on a plane 1 mm above its top touches nothing. Pose checks
 count contact (distance <= 0). Path planning keeps ``path_margin`` (1 cm) of clearance,
@@ -71,7 +74,7 @@ from skelcsp.backends import _shapes as shapes
 from skelcsp.backends._paths import base_vias, joint_detours, validity
 from skelcsp.backends._reach import ArmIK, mount_point
 from skelcsp.backends._staging import Attached, Staging
-from skelcsp.backends.protocol import TUCK, Held, Verdict, World
+from skelcsp.backends.protocol import TUCK, Held, Proximity, Verdict, World
 from skelcsp.backends.scene_model import scene_bounds
 from skelcsp.backends.simulator import Config, Simulator
 from skelcsp.schemas.errors import did_you_mean
@@ -184,6 +187,16 @@ class GeometricBackend:
         self._staging.arm(robot, hand, tuple(q))
         return self.sim.end_effector(robot, hand)
 
+    def proximity(self, world: World, *, robot: str, base: Pose, arms: dict[str, Config] | None = None,
+                  horizon: float = 0.1) -> Proximity:
+        """``robot`` at ``base`` with its arms at ``arms`` (hand -> joint values, others
+        tucked) in ``world``, set directly (no IK, no planning): how near it and what it
+        holds come to everything else, up to ``horizon`` m, and every contact with its
+        depth. A held object may touch its hand's gripper links, as in the checks."""
+        attached = self.stage(world, robot, base, arms)
+        bodies = [robot] + [h.obj for h, _ in attached]
+        return self.sim.proximity(bodies, horizon, self._carry_ignore(attached))
+
     def stage(self, world: World, robot: str | None, base: Pose | None,
               arms: dict[str, Config] | None = None, objects: dict[str, Pose | None] | None = None,
               held: Iterable[Held] | None = None) -> list[Attached]:
@@ -294,7 +307,8 @@ class GeometricBackend:
         if q is None:
             return Verdict.fail(f"no IK solution ({self.options.ik_restarts} restarts)")
         attached = self.stage(world, robot, base, {hand: q}, objects=objects, held=held)
-        return self._clear(robot, attached)
+        clear = self._clear(robot, attached)
+        return Verdict.ok(configuration=q) if clear else Verdict.fail(clear.reason, configuration=q)
 
     def graspable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                             base: Pose, hand_pose: Pose) -> Verdict:
@@ -451,7 +465,12 @@ class GeometricBackend:
                                    dense_valid=dense_valid, step=opt.base_step,
                                    dense_step=opt.base_dense_step, radius=radius,
                                    attempts=opt.path_attempts, shortcuts=base_vias(s, g))
-        return Verdict.ok() if result.found else Verdict.fail(result.reason)
+        if not result.found:
+            return Verdict.fail(result.reason)
+        # The dense re-check steps at most base_dense_step in translation and that much
+        # of the sweep radius's arc in yaw.
+        step = opt.base_dense_step
+        return Verdict.ok(path=result.path, resolution=(step, step, step / radius))
 
     def valid_hand_path(self, world: World, *, robot: str, hand: str, base: Pose,
                         start: Pose | str, goal: Pose | str) -> Verdict:
@@ -479,8 +498,9 @@ class GeometricBackend:
             if not v:
                 return v
             ends.append(self._collisions(robot, attached, opt.path_margin))
+        resolution = (opt.joint_dense_step,) * len(configs[0])
         if configs[0] == configs[1]:
-            return Verdict.ok()
+            return Verdict.ok(path=(configs[0],), resolution=resolution)
         # Only what this hand holds moves with the arm; other held objects stay put.
         riders = [(h.obj, h.grasp.inverse()) for h, o in attached if h.hand == hand and o == robot]
         staging = self._staging
@@ -500,4 +520,6 @@ class GeometricBackend:
                                       dense_valid=dense_valid, step=opt.joint_step,
                                       dense_step=opt.joint_dense_step, attempts=opt.path_attempts,
                                       shortcuts=shortcuts)
-        return Verdict.ok() if result.found else Verdict.fail(result.reason)
+        if not result.found:
+            return Verdict.fail(result.reason)
+        return Verdict.ok(path=result.path, resolution=resolution)

@@ -21,7 +21,18 @@ Arguments
 
 Every hook returns a :class:`Verdict`. A false verdict carries a short reason that names
 what failed ("base collides with table02", "no IK within 10 restarts"); the solver keeps
-these reasons to explain an infeasible skeleton.
+these reasons to explain an infeasible skeleton. A path hook that holds should return
+the path it found (``Verdict.ok(path=..., resolution=...)``) and a hand-pose hook the
+arm configuration it checked (``configuration=...``): the compiler keeps them as the
+plan's trajectories (docs/trajectories.md). A backend that returns neither still
+checks skeletons; its feasible verdicts just come without trajectories.
+
+Optional, not a predicate: ``proximity(world, *, robot, base, arms, horizon=0.1)`` puts
+``robot`` at ``base`` with its arms at ``arms`` (hand -> joint values; hands not named
+tucked) in ``world``, with no IK and no planning, and returns a :class:`Proximity`.
+Replaying trajectories (``skelcsp verify --replay``) asks it; a backend without it checks
+skeletons but cannot replay. It is not a member of :class:`Backend`, so a backend
+without it still is one.
 
 Determinism: a backend is created with a seed. The same query must give the same verdict
 whatever was asked before it (derive any randomness from the seed and the query), because
@@ -46,29 +57,81 @@ from typing import Protocol, runtime_checkable
 
 from skelcsp.schemas.geometry import Pose
 
-__all__ = ["Backend", "Verdict", "World", "Held", "TUCK"]
+__all__ = ["Backend", "Verdict", "World", "Held", "Proximity", "TUCK", "State"]
 
 #: Hand-pose value meaning "the hand's tuck configuration, relative to the base".
 TUCK = "tuck"
 
 
+#: A state of a motion in configuration space: (x, y, yaw) of a base, or an arm's joint
+#: values in the description's order.
+State = tuple[float, ...]
+
+
 @dataclass(frozen=True)
 class Verdict:
-    """Whether a predicate holds and, when it does not, why."""
+    """Whether a predicate holds and, when it does not, why.
+
+    A verdict may also carry what proved it, for the caller to keep (all optional: a
+    backend returning ``Verdict(holds, reason)`` is complete):
+
+    * ``path`` -- from a path hook that holds: the motion found, as waypoints in
+      configuration space from start to goal (a base: ``(x, y, yaw)`` with the arms
+      tucked; an arm: its joint values at the fixed base). The motion is the straight
+      line between consecutive waypoints (a base's yaw turning the shorter way).
+    * ``resolution`` -- with ``path``: the path is collision-free at every state of that
+      line spaced at most this much apart in each coordinate (m for x and y, rad for a
+      yaw or a joint).
+    * ``configuration`` -- from a hand-pose hook: the arm joint values the IK chose for
+      the hand pose (the configuration that was checked).
+
+    Equality and hashing look at the judgement (``holds``, ``reason``) only: two answers
+    to one question are the same verdict whichever path proved it.
+    """
 
     holds: bool
     reason: str = ""
+    path: tuple[State, ...] | None = field(default=None, compare=False, repr=False)
+    resolution: State | None = field(default=None, compare=False, repr=False)
+    configuration: State | None = field(default=None, compare=False, repr=False)
 
     def __bool__(self) -> bool:
         return self.holds
 
     @classmethod
-    def ok(cls) -> "Verdict":
-        return cls(True)
+    def ok(cls, *, path=None, resolution=None, configuration=None) -> "Verdict":
+        """A verdict that holds, with what proved it if the backend keeps that."""
+        return cls(True, "", _states(path), None if resolution is None else tuple(map(float, resolution)),
+                   None if configuration is None else tuple(map(float, configuration)))
 
     @classmethod
-    def fail(cls, reason: str) -> "Verdict":
-        return cls(False, reason)
+    def fail(cls, reason: str, *, configuration=None) -> "Verdict":
+        """A verdict that does not hold, and why."""
+        return cls(False, reason, configuration=None if configuration is None else tuple(map(float, configuration)))
+
+
+def _states(path) -> tuple[State, ...] | None:
+    if path is None:
+        return None
+    return tuple(tuple(float(v) for v in state) for state in path)
+
+
+@dataclass(frozen=True)
+class Proximity:
+    """How near a robot (and what it holds) comes to everything else in one state.
+
+    ``clearance`` is the smallest distance between one of its bodies and a body that is
+    not its own (m), capped at the horizon it was asked with; ``nearest`` names that pair
+    (None when nothing lies within the horizon). ``penetrations`` are the pairs in
+    contact, its own links among themselves included, as ``(a, b, depth)`` with ``a <
+    b``, deepest first; ``depth`` is how far they overlap (m, 0 for touching), None
+    when the engine cannot measure it. Pairs a check would skip (a held object and its
+    gripper links, a robot's allowed self-collisions) are left out.
+    """
+
+    clearance: float
+    nearest: tuple[str, str] | None = None
+    penetrations: tuple[tuple[str, str, float | None], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -158,10 +221,12 @@ class Backend(Protocol):
     # -- path constraints ---------------------------------------------------------
     def valid_base_path(self, world: World, *, robot: str, start: Pose, goal: Pose) -> Verdict:
         """A collision-free SE(2) path of the base (arm tucked, carrying what the
-        robot holds) from ``start`` to ``goal``."""
+        robot holds) from ``start`` to ``goal``; when it holds, ``path`` lists
+        ``(x, y, yaw)`` waypoints from start to goal."""
 
     def valid_hand_path(self, world: World, *, robot: str, hand: str, base: Pose,
                         start: Pose | str, goal: Pose | str) -> Verdict:
         """A collision-free joint-space path of the arm at a fixed ``base`` between IK
         solutions of ``start`` and ``goal`` (either may be :data:`TUCK`), carrying
-        what ``world`` says the hand holds."""
+        what ``world`` says the hand holds; when it holds, ``path`` lists the arm's
+        joint values from the start configuration to the goal's."""

@@ -27,7 +27,10 @@ from skelcsp.backends.robot_files import allowed_pairs
 from skelcsp.schemas.errors import did_you_mean
 from skelcsp.schemas.robot import RobotDescription
 
-__all__ = ["LinkTree", "allowed_self_collisions", "BASE_LINK"]
+__all__ = ["LinkTree", "allowed_self_collisions", "joint_limits", "JointLimit", "BASE_LINK", "DEFAULT_JOINT_SPEED"]
+
+#: rad/s (m/s for a prismatic joint) of a joint whose URDF gives no velocity limit.
+DEFAULT_JOINT_SPEED = 1.0
 
 #: The name of a robot's base box among its links (``"<robot>/base"`` in collision
 #: pairs), when the URDF is not its own base.
@@ -121,3 +124,30 @@ def allowed_self_collisions(desc: RobotDescription, tree: LinkTree) -> frozenset
         pairs.add(frozenset((a, b)))
     pairs.update(frozenset((a, b)) for a, b in from_srdf if a in known and b in known)
     return frozenset(p for p in pairs if len(p) == 2)
+
+
+@dataclass(frozen=True)
+class JointLimit:
+    """What a URDF says about how one joint moves: ``unit`` "rad" (revolute,
+    continuous) or "m" (prismatic), and its velocity limit in that unit per second
+    (:data:`DEFAULT_JOINT_SPEED` when the URDF gives none or 0)."""
+
+    unit: str
+    velocity: float
+
+
+def joint_limits(path: str | Path) -> dict[str, JointLimit]:
+    """The :class:`JointLimit` of every movable joint of a URDF file, by joint name."""
+    out = {}
+    for j in ET.parse(path).getroot().findall("joint"):
+        kind = j.get("type")
+        if kind not in ("revolute", "continuous", "prismatic"):
+            continue
+        limit = j.find("limit")
+        try:
+            velocity = float(limit.get("velocity")) if limit is not None else 0.0
+        except (TypeError, ValueError):
+            velocity = 0.0
+        out[j.get("name")] = JointLimit("m" if kind == "prismatic" else "rad",
+                                        velocity if velocity > 0 else DEFAULT_JOINT_SPEED)
+    return out

@@ -20,6 +20,9 @@ a default must be implemented. The optional capabilities are:
   counts them.
 * :meth:`Simulator.set_object_relative` -- a held object placed relative to the end
   effector; the default composes :meth:`end_effector` and :meth:`set_object_pose`.
+* :meth:`Simulator.proximity` -- the clearance of some bodies and the depth of their
+  contacts, for replaying trajectories; the default bisects :meth:`collisions`' margin
+  and cannot measure depths.
 
 Names: every collision body is named. Scene bodies keep their scene names (``table01``,
 ``object03``, ``box1``); robot links are ``"<robot>/<link>"`` (``"r1/panda_hand"``), a
@@ -34,6 +37,7 @@ from __future__ import annotations
 from abc import abstractmethod
 from typing import ClassVar, Protocol, Sequence, runtime_checkable
 
+from skelcsp.backends.protocol import Proximity
 from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
@@ -114,3 +118,29 @@ class Simulator(Protocol):
         they are checked for contact only, whatever the margin. Pairs in ``ignore`` are
         skipped. ``self_collisions=False`` is asked only of a simulator that declares
         :attr:`skips_self_collisions`."""
+
+    def proximity(self, bodies: Sequence[str], horizon: float,
+                  ignore: frozenset[frozenset[str]] = frozenset()) -> Proximity:
+        """How near ``bodies`` (as for :meth:`collisions`) come to every other body, up to
+        ``horizon`` (m), and which pairs are in contact, as :meth:`collisions` counts
+        them (a robot's own links for contact only).
+
+        This default asks :meth:`collisions` only: the contacts, then a bisection of the
+        margin to 1/1000 of the horizon for the clearance; depths are unknown (None). A
+        simulator that measures distances overrides it.
+        """
+        touching = self.collisions(bodies, 0.0, ignore)
+        if touching:
+            return Proximity(0.0, touching[0], tuple((a, b, None) for a, b in touching))
+        near = self.collisions(bodies, horizon, ignore)
+        if not near:
+            return Proximity(float(horizon))
+        lo, hi = 0.0, float(horizon)
+        while hi - lo > horizon / 1000:
+            mid = (lo + hi) / 2
+            found = self.collisions(bodies, mid, ignore)
+            if found:
+                hi, near = mid, found
+            else:
+                lo = mid
+        return Proximity(hi, near[0])

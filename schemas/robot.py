@@ -61,6 +61,10 @@ class BaseDescription(_Strict):
     reach_origin: tuple[float, float, float] | None = Field(
         None, description="Point of the base frame that reach_radius is measured from "
         "(default: the mount). A URDF that is its own base mounts at the floor: give its shoulders")
+    max_speed: float = Field(0.5, gt=0, description="Top speed of the base on the floor, m/s: "
+                             "the timestamps of base trajectories")
+    max_turn_rate: float = Field(1.0, gt=0, description="Top yaw rate of the base, rad/s: the "
+                                 "timestamps of base trajectories")
 
 
 class ToolFrame(_Strict):

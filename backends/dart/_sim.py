@@ -41,6 +41,7 @@ import dartpy as dart
 import numpy as np
 
 from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
+from skelcsp.backends.protocol import Proximity
 from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
 from skelcsp.backends.scene_model import parking_spot, plane_boxes
 from skelcsp.backends.simulator import Simulator
@@ -647,6 +648,49 @@ class DartSimulator(Simulator):
             group.addShapeFrame(self._units[key[1]].shape_node)
             self._pair_groups[key] = group
         return group.distance(dart.collision.DistanceOption(False, 0.0), None)
+
+    def proximity(self, bodies: Sequence[str], horizon: float,
+                  ignore: frozenset[frozenset[str]] = frozenset()) -> Proximity:
+        """How near ``bodies`` come to every other body, up to ``horizon``, and the depth
+        of every contact, self-contacts included (see the protocol).
+
+        Contacts and their penetration depths come from the whole-scene FCL query of
+        :meth:`collisions`; the clearance from FCL distances of the pairs of different
+        bodies whose margin proxies overlap at the horizon.
+        """
+        if horizon <= 0:
+            raise ValueError("horizon must be positive")
+        if self._everything is None:
+            raise RuntimeError("load() a scene first")
+        members = self._selection(bodies)
+        result = dart.collision.CollisionResult()
+        self._everything.collide(self._option, result)
+        units = self._unit_of_frame
+        depths: dict[tuple[str, str], float] = {}
+        for contact in result.getContacts():
+            i = units[id(contact.collisionObject1.getShapeFrame())]
+            j = units[id(contact.collisionObject2.getShapeFrame())]
+            pair = tuple(sorted((self._units[i].name, self._units[j].name)))
+            if (members[i] or members[j]) and frozenset(pair) not in ignore:
+                depths[pair] = max(depths.get(pair, 0.0), abs(float(contact.penetrationDepth)))
+        if depths:
+            order = sorted(depths, key=lambda p: (-depths[p], p))
+            return Proximity(0.0, order[0], tuple((a, b, depths[(a, b)]) for a, b in order))
+        proxies = self._margin_proxies(float(horizon))
+        result = dart.collision.CollisionResult()
+        proxies.group.collide(self._proxy_option, result)
+        best, nearest = float(horizon), None
+        for contact in result.getContacts():
+            i = proxies.unit_of_frame[id(contact.collisionObject1.getShapeFrame())]
+            j = proxies.unit_of_frame[id(contact.collisionObject2.getShapeFrame())]
+            a, b = self._units[i], self._units[j]
+            pair = tuple(sorted((a.name, b.name)))
+            if not (members[i] or members[j]) or a.owner == b.owner or frozenset(pair) in ignore:
+                continue
+            d = float(self._distance(i, j))
+            if d < best or (d == best and nearest is not None and pair < nearest):
+                best, nearest = d, pair
+        return Proximity(max(best, 0.0), nearest)
 
     def collisions(self, bodies: Sequence[str] | None = None, margin: float = 0.0,
                    ignore: frozenset[frozenset[str]] = frozenset(),

@@ -23,6 +23,7 @@ from typing import Sequence
 import numpy as np
 
 from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
+from skelcsp.backends.protocol import Proximity
 from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
 from skelcsp.backends.scene_model import parking_spot, plane_boxes
 from skelcsp.backends.simulator import Simulator
@@ -623,6 +624,63 @@ class PyBulletSimulator(Simulator):
                             continue
                         self._keep(names[a], names[b], ignore, found)
         return sorted(found)
+
+    def proximity(self, bodies: Sequence[str], horizon: float,
+                  ignore: frozenset[frozenset[str]] = frozenset()) -> Proximity:
+        """How near ``bodies`` come to every other body, up to ``horizon``, and the depth
+        of every contact, self-contacts included (see the protocol).
+
+        Distances to other bodies are ``getClosestPoints`` (signed: a penetration is a
+        negative distance) between each selected body and the bodies whose broadphase
+        boxes come within the horizon; a robot's own pairs are the contacts of
+        :meth:`collisions`, measured by ``getClosestPoints`` on the link pair.
+        """
+        pb, cid = self._pb, self._client
+        names = self._names
+        sel = self._select(bodies)
+        nearest: dict[tuple[str, str], float] = {}
+        uids = sorted({u for u, _ in sel[1]} | set(sel[0]))
+        done: set[tuple[int, int]] = set()
+        for ua in uids:
+            owner = self._owner.get(ua)
+            lo, hi = self._aabb(ua)
+            near = {u for u, _ in pb.getOverlappingObjects([v - horizon for v in lo], [v + horizon for v in hi],
+                                                           physicsClientId=cid) or ()}
+            for ub in sorted(near):
+                if ub == ua or (owner is not None and self._owner.get(ub) == owner) or (ub, ua) in done:
+                    continue
+                done.add((ua, ub))
+                for pt in pb.getClosestPoints(ua, ub, horizon, physicsClientId=cid):
+                    a, b = (pt[1], pt[3]), (pt[2], pt[4])
+                    if not (self._in(a, sel) or self._in(b, sel)):
+                        continue
+                    kept: set = set()
+                    self._keep(names[a], names[b], ignore, kept)
+                    for pair in kept:
+                        nearest[pair] = min(nearest.get(pair, math.inf), float(pt[8]))
+        depths = {pair: -d for pair, d in nearest.items() if d <= 0.0}
+        mine = {self._owner[u] for u in uids if u in self._owner}
+        for a, b in self.collisions(bodies, 0.0, ignore):
+            ra, rb = a.split("/", 1)[0], b.split("/", 1)[0]
+            if ra == rb and ra in mine and (a, b) not in depths:
+                depths[(a, b)] = self._self_depth(a, b)
+        clear = {pair: d for pair, d in nearest.items() if d > 0.0}
+        if depths:
+            pair = max(depths, key=lambda p: (depths[p], p))
+            return Proximity(0.0, pair, tuple((a, b, depths[(a, b)])
+                                              for a, b in sorted(depths, key=lambda p: (-depths[p], p))))
+        if not clear:
+            return Proximity(float(horizon))
+        pair = min(clear, key=lambda p: (clear[p], p))
+        return Proximity(min(clear[pair], float(horizon)), pair)
+
+    def _self_depth(self, a: str, b: str) -> float:
+        """How far two links of one robot overlap (0 when they only touch)."""
+        pb, cid = self._pb, self._client
+        keys = {name: key for key, name in self._names.items() if name in (a, b)}
+        (ua, la), (ub, lb) = keys[a], keys[b]
+        points = pb.getClosestPoints(ua, ub, 0.0, linkIndexA=la, linkIndexB=lb, physicsClientId=cid)
+        return max([0.0] + [-float(pt[8]) for pt in points])
 
     def _aabb(self, uid: int):
         """Axis-aligned box around every link of a body."""
