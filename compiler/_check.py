@@ -7,9 +7,11 @@ from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 
 from skelcsp.compiler._explain import explain
+from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._problem import CompiledProblem
 from skelcsp.compiler._result import Result, describe_bindings, describe_domains, describe_failure
 from skelcsp.compiler._solver import SolverOptions
+from skelcsp.compiler._trajectory import build_trajectories, hand_configurations
 
 __all__ = ["check", "Progress"]
 
@@ -32,8 +34,14 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     """Solve a compiled skeleton on a backend instance (or a shared
     :class:`~skelcsp.compiler.VerdictMemo` over one). ``progress``, if given, is called
     with a :class:`Progress` before every question the search asks the backend; it must
-    be quick (rate-limit any printing)."""
-    problem, memo = compiled.csp(backend, options)
+    be quick (rate-limit any printing).
+
+    A feasible result keeps what proved it: the trajectories of its path constraints
+    (:attr:`Result.trajectories`) and, in each hand-pose binding, the arm configuration
+    the IK chose (``bindings[var]["configuration"]``), both read from the verdicts the
+    search was given."""
+    rejected: list = []
+    problem, memo = compiled.csp(backend, options, rejected=rejected)
     solver = problem.getSolver()
     start = time.perf_counter()
     if progress is not None:
@@ -58,7 +66,12 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     if solution is not None:
         result = Result("feasible", describe_bindings(solution, model), list(report.order), stats)
         result.solution = dict(solution)
-        result.domains = describe_domains(report, model, solution)
+        result.domains = describe_domains(report, model, solution, rejected)
+        # What proved the verdict, read back from the memo: nothing is planned again.
+        for var, configuration in hand_configurations(compiled, solution, memo).items():
+            result.bindings[var]["configuration"] = configuration
+        result.trajectories, result.notes = build_trajectories(
+            compiled, solution, memo, backend.backend if isinstance(backend, VerdictMemo) else backend)
         return result
     if report.status == "timeout":
         result = Result("timeout", {}, list(report.order), stats,
@@ -67,5 +80,5 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
         reason, details = explain(report, model)
         result = Result("infeasible", {}, list(report.order), stats, reason, details)
         result.failure = describe_failure(report, model)
-    result.domains = describe_domains(report, model, {})
+    result.domains = describe_domains(report, model, {}, rejected)
     return result

@@ -32,12 +32,15 @@ def resolve(ref: str, assignment: dict, model: CSPModel):
 class PredicateConstraint(Constraint):
     """One precondition of one skeleton step, as a CSP constraint."""
 
-    def __init__(self, spec: ConstraintSpec, model: CSPModel, memo: VerdictMemo):
+    def __init__(self, spec: ConstraintSpec, model: CSPModel, memo: VerdictMemo, rejected: list | None = None):
+        """``rejected``, if given, collects ``(spec, scope assignment, verdict)`` for every
+        assignment the search asks about that fails (pictures mark those candidates)."""
         self.spec = spec
         self.model = model
         self.memo = memo
         self.kind = spec.kind
         self.name = spec.label
+        self.rejected = rejected
 
     def __repr__(self) -> str:
         return self.name
@@ -51,14 +54,24 @@ class PredicateConstraint(Constraint):
     def __call__(self, variables, domains, assignments, forwardcheck=False):
         if any(v not in assignments for v in self.spec.scope):
             return True
-        return self.evaluate(assignments).holds
+        verdict = self.evaluate(assignments)
+        if not verdict.holds and self.rejected is not None:
+            self.rejected.append((self.spec, {v: assignments[v] for v in self.spec.scope}, verdict))
+        return verdict.holds
+
+    def arguments(self, assignment: dict) -> dict:
+        """The hook's keyword arguments under an assignment binding the whole scope."""
+        return {name: resolve(value, assignment, self.model) if kind == "ref" else value
+                for name, (kind, value) in self.spec.args.items()}
 
     def evaluate(self, assignment: dict) -> Verdict:
         """The verdict under an assignment binding the whole scope."""
-        kwargs = {}
-        for name, (kind, value) in self.spec.args.items():
-            kwargs[name] = resolve(value, assignment, self.model) if kind == "ref" else value
-        return self.memo.ask(self.kind, self.spec.hook, kwargs, self.world(assignment))
+        return self.memo.ask(self.kind, self.spec.hook, self.arguments(assignment), self.world(assignment))
+
+    def known(self, assignment: dict) -> Verdict | None:
+        """The verdict the memo holds for an assignment binding the whole scope, or None
+        if it was never asked (nothing is asked now)."""
+        return self.memo.peek(self.spec.hook, self.arguments(assignment), self.world(assignment))
 
     def world(self, assignment: dict) -> World:
         objects = tuple((obj, resolve(ref, assignment, self.model)) for obj, ref in self.spec.world.objects)

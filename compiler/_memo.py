@@ -25,7 +25,9 @@ class VerdictMemo:
     :attr:`hits` are the questions answered from an earlier check).
 
     Keeping the first answer also keeps checks consistent with each other when a hook is
-    randomised (IK restarts, sampling-based path planning).
+    randomised (IK restarts, sampling-based path planning), and keeps what proved it: a
+    path verdict's path, a hand-pose verdict's configuration, read after the search
+    (:meth:`peek`) without planning anything again.
     """
 
     def __init__(self, backend):
@@ -69,6 +71,15 @@ class VerdictMemo:
                             f"returned {type(verdict).__name__}, not a Verdict")
         self._verdicts[key] = verdict
         return verdict
+
+    def peek(self, hook: str, arguments: dict, world: World) -> Verdict | None:
+        """The verdict remembered for ``backend.<hook>(world, **arguments)``, or None if it
+        was never asked; asks nobody and counts nothing."""
+        key = (hook, tuple(sorted(arguments.items())), world)
+        found = self._verdicts.get(key)
+        if found is None and self._parent is not None:
+            return self._parent.peek(hook, arguments, world)
+        return found
 
     def failures(self, hook: str) -> Iterator[tuple[dict, Verdict]]:
         """The arguments and verdict of every question to ``hook`` that failed, in asking order."""

@@ -29,11 +29,14 @@ class CompiledProblem:
     scene: Scene
     domain: LoadedDomain
 
-    def csp(self, backend, options: SolverOptions = SolverOptions()) -> tuple[constraint.Problem, VerdictMemo]:
+    def csp(self, backend, options: SolverOptions = SolverOptions(), *,
+            rejected: list | None = None) -> tuple[constraint.Problem, VerdictMemo]:
         """A python-constraint Problem whose solver is ours, and the memo its constraints ask through.
 
         ``backend`` is a backend instance, or a :class:`VerdictMemo` shared with other
         searches (the TAMP loop's), which then answers what it was asked before.
+        ``rejected``, if given, collects every failing assignment the search asks about
+        (:class:`~skelcsp.compiler._constraints.PredicateConstraint`).
         """
         memo = backend.child() if isinstance(backend, VerdictMemo) else VerdictMemo(backend)
         solver = FeasibilitySolver(options, priority=self.model.priority(),
@@ -43,7 +46,7 @@ class CompiledProblem:
             # A plain list keeps candidate identity (a Domain object would be deep-copied).
             problem.addVariable(name, list(var.domain))
         for spec in self.model.constraints:
-            problem.addConstraint(PredicateConstraint(spec, self.model, memo), list(spec.scope))
+            problem.addConstraint(PredicateConstraint(spec, self.model, memo, rejected), list(spec.scope))
         return problem, memo
 
     def describe(self) -> dict:

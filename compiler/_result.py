@@ -25,14 +25,26 @@ class Result:
     #: For machines (replanning): the variable whose domain emptied, the stage, and the
     #: constraints that emptied it with their skeleton step and task-level arguments.
     failure: dict | None = None
-    #: variable -> [{"candidate", "xyz", "quat", "status": chosen|kept|removed, "reason"}]:
-    #: what preprocessing kept and removed (Figure 7), for pictures and debugging.
+    #: variable -> [{"candidate", "xyz", "quat", "status", "reason"}]: what became of every
+    #: candidate (Figure 7), for pictures and debugging. ``status`` is ``chosen`` (the
+    #: solution's value), ``removed`` (by preprocessing), ``rejected`` (a constraint the
+    #: search asked failed with it; ``reason`` says which and why) or ``kept``.
     domains: dict = field(default_factory=dict, repr=False)
+    #: Feasible: the motion of every path constraint, in skeleton order
+    #: (:class:`~skelcsp.compiler.Trajectory`; docs/trajectories.md).
+    trajectories: list = field(default_factory=list, repr=False)
+    #: What the result could not keep (a path constraint whose backend kept no path).
+    notes: list = field(default_factory=list)
 
     def to_dict(self, domains: bool = False) -> dict:
+        """The result as JSON-ready data (``skelcsp check --json``); ``domains`` adds
+        every candidate. Trajectories are written by
+        :func:`~skelcsp.compiler.trajectory_document`, with the scene they move in."""
         out = {"status": self.status, "bindings": self.bindings, "order": self.order,
                "stats": self.stats, "reason": self.reason, "details": self.details,
                "failure": self.failure}
+        if self.notes:
+            out["notes"] = self.notes
         if domains:
             out["domains"] = self.domains
         return out
@@ -67,11 +79,28 @@ def describe_failure(report: SolveReport, model: CSPModel) -> dict | None:
             "assignment": {k: v.note for k, v in (wipeout.assignment or {}).items()}}
 
 
-def describe_domains(report: SolveReport, model: CSPModel, solution: dict) -> dict:
-    """Every candidate of every variable and what became of it (:attr:`Result.domains`)."""
+def _rejections(rejected, order: list) -> dict:
+    """variable -> {id(candidate): reason} for the failing assignments a search asked
+    about. A constraint is asked once all its scope is bound, so the candidate it
+    rejected is the value of the scope variable bound last (in ``order``, then any
+    never bound)."""
+    rank = {v: i for i, v in enumerate(order)}
+    out: dict = {}
+    for spec, assignment, verdict in rejected or ():
+        var = max(spec.scope, key=lambda v: (rank.get(v, len(rank)), spec.scope.index(v)))
+        out.setdefault(var, {}).setdefault(id(assignment[var]), f"{spec.predicate}: {verdict.reason}")
+    return out
+
+
+def describe_domains(report: SolveReport, model: CSPModel, solution: dict, rejected=None) -> dict:
+    """Every candidate of every variable and what became of it (:attr:`Result.domains`);
+    ``rejected`` is the search's log of failing assignments
+    (:class:`~skelcsp.compiler._constraints.PredicateConstraint`)."""
     out = {}
+    in_search = _rejections(rejected, list(report.order))
     for name, var in model.variables.items():
         removed = {id(v): c for v, c in report.removed.get(name, [])}
+        failed = in_search.get(name, {})
         rows = []
         for cand in var.domain:
             row = {"candidate": cand.note, "status": "kept", "reason": ""}
@@ -86,6 +115,9 @@ def describe_domains(report: SolveReport, model: CSPModel, solution: dict) -> di
                 row["reason"] = f"{c.spec.predicate}: {c.evaluate({name: cand}).reason}" if hasattr(c, "spec") else str(c)
             elif solution.get(name) is cand:
                 row["status"] = "chosen"
+            elif id(cand) in failed:
+                row["status"] = "rejected"
+                row["reason"] = failed[id(cand)]
             rows.append(row)
         out[name] = rows
     return out
