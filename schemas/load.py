@@ -7,6 +7,7 @@ misspelt one.
 
 from __future__ import annotations
 
+import json
 from importlib.resources import files
 from pathlib import Path
 
@@ -16,7 +17,7 @@ from skelcsp.schemas._yaml import Located, load_yaml
 from skelcsp.schemas.domain import POSE_TYPES, Catalogue, Domain, parse_atom
 from skelcsp.schemas.scene import Scene
 
-__all__ = ["load_catalogue", "load_domain", "load_scene", "builtin", "LoadedDomain",
+__all__ = ["load_catalogue", "load_domain", "load_scene", "load_json", "builtin", "LoadedDomain",
            "load_yaml", "Located", "validate"]
 
 
@@ -189,3 +190,19 @@ def _claim(refs, ref, loc, located, problems):
         problems.append(located.problem(loc, f"pose reference {ref!r} is used twice",
                                         "each initial pose needs its own reference"))
     refs[ref.lower()] = loc
+
+
+def load_json(path: str | Path, hint: str):
+    """The content of a JSON file skelcsp wrote (a result, a trajectory file); an
+    InputError naming the file (and the line of a syntax error) with ``hint`` when it is
+    missing or not JSON."""
+    path = Path(path)
+    name = str(path)
+    if not path.is_file():
+        raise InputError([Diagnostic(name, None, None, "", "file not found", hint)])
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise InputError([Diagnostic(name, exc.lineno, exc.colno, "", f"not JSON: {exc.msg}", hint)]) from None
+    except UnicodeDecodeError:
+        raise InputError([Diagnostic(name, None, None, "", "not a text file", hint)]) from None

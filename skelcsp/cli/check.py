@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 from skelcsp.backends.stdio import stdout_to_stderr
 from skelcsp.cli._common import (EXIT_BY_STATUS, EXIT_INFEASIBLE, EXIT_OK, EXIT_TIMEOUT, add_backend_options,
@@ -23,15 +24,25 @@ def register(sub) -> None:
     p.add_argument("--domains", action="store_true",
                    help="with --json: include every candidate and what preprocessing removed")
     p.add_argument("--png", metavar="FILE", help="also draw the result (see `skelcsp render`)")
+    p.add_argument("--trajectories", metavar="FILE", help="write the motion of every path constraint, "
+                   "timed, to FILE (docs/trajectories.md); with --json the result carries it too")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     add_backend_options(p)
     add_solver(p)
     p.set_defaults(run=_check)
 
-    p = sub.add_parser("verify", help="solve on one backend, re-check the solution on another")
+    p = sub.add_parser("verify", help="solve on one backend, re-check the solution on another; "
+                       "or replay a saved plan's trajectories (--replay)")
     add_inputs(p)
     p.add_argument("--backend", default="pybullet", help="backend that solves (default: pybullet)")
     p.add_argument("--against", default="dart", help="backend that re-checks (default: dart)")
+    p.add_argument("--replay", action="store_true",
+                   help="SKELETON is a trajectory file (`check --trajectories`, or `check --json "
+                   "--trajectories` output): replay every trajectory with its recorded joint values "
+                   "on the backend that planned it and on --against, and report clearances and contacts")
+    p.add_argument("--resolution", default="0.01,1", metavar="M,DEG",
+                   help="with --replay: largest step between replayed states, metres and degrees "
+                   "(default: 0.01,1)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timeout", type=float, default=None)
     p.add_argument("--json", action="store_true")
@@ -60,15 +71,47 @@ def _check(args) -> int:
             from skelcsp.pictures.render import render_result
 
             render_result(compiled, result, args.png, seed=args.seed)
+    out = result.to_dict(domains=args.domains)
+    if args.trajectories:
+        document = _write_trajectories(args, compiled, result)
+        if args.json and document is not None:
+            out["trajectories"] = document
     if args.json:
-        print(json.dumps(result.to_dict(domains=args.domains), indent=2))
+        print(json.dumps(out, indent=2))
     else:
         print_result(result, args.backend)
     return EXIT_BY_STATUS[result.status]
 
 
+def _write_trajectories(args, compiled, result) -> dict | None:
+    """Write ``--trajectories``; None (and a note) when there is no plan to write."""
+    import sys
+
+    from skelcsp.compiler import trajectory_document
+    from skelcsp.schemas.errors import SkelcspError
+
+    if result.status != "feasible":
+        print(f"skelcsp: note: the skeleton is {result.status}: no trajectories written", file=sys.stderr)
+        return None
+    document = trajectory_document(compiled.scene, result.trajectories, backend=args.backend, seed=args.seed,
+                                   notes=result.notes)
+    try:
+        with open(args.trajectories, "w", encoding="utf-8") as f:
+            json.dump(document, f, indent=1)
+            f.write("\n")
+    except OSError as exc:
+        raise SkelcspError(f"cannot write {args.trajectories}: {exc.strerror or exc}") from None
+    if not args.json:
+        print(f"wrote {args.trajectories}: {len(result.trajectories)} trajectories, "
+              f"{document['duration']:.1f} s of motion", file=sys.stderr)
+    return document
+
+
 def _verify(args) -> int:
     import contextlib
+
+    if args.replay:
+        return _replay(args)
 
     from skelcsp.compiler import check, compile_skeleton, verify
     from skelcsp.plugins import open_backend
@@ -99,6 +142,88 @@ def _verify(args) -> int:
     if result.status != "feasible":
         return EXIT_TIMEOUT if result.status == "timeout" else EXIT_INFEASIBLE
     return EXIT_OK if not disagreements else EXIT_INFEASIBLE
+
+
+def _parse_resolution(text: str) -> tuple[float, float]:
+    import math
+
+    from skelcsp.schemas.errors import Diagnostic, InputError
+
+    try:
+        metres, degrees = (float(v) for v in text.split(","))
+    except ValueError:
+        metres = degrees = float("nan")
+    if not (metres > 0 and degrees > 0 and math.isfinite(metres) and math.isfinite(degrees)):
+        raise InputError([Diagnostic("--resolution", None, None, "", f"expected M,DEG with both positive, "
+                                     f"got {text!r}", "e.g. 0.01,1 for 1 cm and 1 degree")])
+    return metres, math.radians(degrees)
+
+
+def _replay(args) -> int:
+    import contextlib
+
+    from skelcsp.compiler import load_robots, read_trajectories, replay
+    from skelcsp.plugins import open_backend
+    from skelcsp.schemas.load import load_json
+
+    linear, angular = _parse_resolution(args.resolution)
+    if args.skeleton is None:
+        from skelcsp.schemas.errors import Diagnostic, InputError
+
+        raise InputError([Diagnostic("verify --replay", None, None, "", "no trajectory file given",
+                                     "save one with `skelcsp check --trajectories plan.json`")])
+    name = args.skeleton
+    document, scene, trajectories = read_trajectories(
+        load_json(name, "save one with `skelcsp check --trajectories plan.json`"), name)
+    robots = load_robots(scene)
+    planned_on = document.get("backend") or args.backend
+    names = list(dict.fromkeys((planned_on, args.against)))
+    reports = {}
+    with stdout_to_stderr(args.json), contextlib.ExitStack() as stack:
+        for backend_name in names:
+            backend = stack.enter_context(open_backend(backend_name, scene, robots,
+                                                       seed=document.get("seed", args.seed)))
+            reports[backend_name] = replay(trajectories, backend, linear_step=linear, angular_step=angular)
+    rows = []
+    disagreements = []
+    for i, trajectory in enumerate(trajectories):
+        per = {n: reports[n][i] for n in names}
+        if len({r.clean for r in per.values()}) > 1:
+            disagreements.append(trajectory.constraint)
+        rows.append({"constraint": trajectory.constraint, "step": trajectory.step, "kind": trajectory.kind,
+                     "duration": round(trajectory.duration, 6), "backends": {n: r.to_dict() for n, r in per.items()}})
+    penetrating = {n: sum(not r.clean for r in reports[n]) for n in names}
+    states = {n: sum(r.states for r in reports[n]) for n in names}
+    out = {"replayed_on": names, "planned_on": planned_on, "trajectories": rows,
+           "resolution": {"m": linear, "deg": round(math.degrees(angular), 6)},
+           "states": states, "penetrating": penetrating, "disagreements": disagreements}
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        _print_replay(out, names)
+    clean = not disagreements and not any(penetrating.values())
+    return EXIT_OK if clean else EXIT_INFEASIBLE
+
+
+def _print_replay(out: dict, names: list[str]) -> None:
+    res = out["resolution"]
+    print(f"replayed {len(out['trajectories'])} trajectories on {' and '.join(names)} "
+          f"(every {res['m'] * 100:g} cm / {res['deg']:g}°; {', '.join(f'{n} {k} states' for n, k in out['states'].items())})")
+    for row in out["trajectories"]:
+        cells = []
+        for n in names:
+            r = row["backends"][n]
+            if r["penetrations"]:
+                worst = r["penetrations"][0]
+                depth = "?" if worst["depth"] is None else f"{worst['depth'] * 1000:.1f} mm"
+                more = f" (+{len(r['penetrations']) - 1} more)" if len(r["penetrations"]) > 1 else ""
+                cells.append(f"{n}: {worst['a']} in {worst['b']} {depth} at {worst['first']:.2f} s{more}")
+            else:
+                near = f" ({r['nearest'][0]} - {r['nearest'][1]})" if r["nearest"] else ""
+                cells.append(f"{n}: clear {r['clearance'] * 1000:.1f} mm{near}")
+        print(f"  {row['constraint']:<40} {row['kind']:<4} {row['duration']:6.2f} s  " + "   ".join(cells))
+    counts = ", ".join(f"{n} {k}" for n, k in out["penetrating"].items())
+    print(f"trajectories with penetrations: {counts}; {len(out['disagreements'])} disagree")
 
 
 def _compile(args) -> int:

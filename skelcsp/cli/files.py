@@ -92,9 +92,11 @@ def _schema(args) -> int:
                                               "args": {"type": "array", "items": {"type": "string"}}},
              "required": ["action"], "additionalProperties": False}]}}},
     }
+    from skelcsp.compiler import TRAJECTORY_SCHEMA
+
     schemas = {"domain": Domain.model_json_schema(), "catalogue": Catalogue.model_json_schema(),
                "scene": Scene.model_json_schema(), "robot": RobotDescription.model_json_schema(),
-               "skeleton": skeleton}
+               "skeleton": skeleton, "trajectories": TRAJECTORY_SCHEMA}
     rendered = {k: json.dumps(v, indent=2) + "\n" for k, v in schemas.items()}
     out.mkdir(parents=True, exist_ok=True)
     for kind, text in rendered.items():

@@ -21,7 +21,6 @@ backend's path hooks return a verdict, not the path.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass, field
@@ -69,20 +68,11 @@ class Keyframe:
 # -- results ---------------------------------------------------------------------------------
 def load_result(path: str | Path) -> dict:
     """Read a saved ``skelcsp check --json`` result; InputError if it is not one."""
-    path = Path(path)
-    name = str(path)
-    if not path.is_file():
-        raise InputError([Diagnostic(name, None, None, "", "result file not found",
-                                  "save one with `skelcsp check --json > result.json`")])
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise InputError([Diagnostic(name, exc.lineno, exc.colno, "", f"not JSON: {exc.msg}",
-                                  "give the output of `skelcsp check --json`")]) from None
-    except UnicodeDecodeError:
-        raise InputError([Diagnostic(name, None, None, "", "not a text file",
-                                  "give the output of `skelcsp check --json`")]) from None
-    return _checked_result(data, name)
+    from skelcsp.schemas.load import load_json
+
+    data = load_json(path, "give the output of `skelcsp check --json` (save one with "
+                           "`skelcsp check --json > result.json`)")
+    return _checked_result(data, str(path))
 
 
 def _checked_result(data, name: str) -> dict:

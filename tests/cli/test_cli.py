@@ -58,7 +58,8 @@ def test_validate_reports_every_file(tmp_path, capsys):
 def test_schema_writes_one_file_per_kind(tmp_path, capsys):
     assert main(["schema", "--out", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == [f"{k}.schema.json" for k in ("catalogue", "domain", "robot", "scene", "skeleton")]
+    kinds = ("catalogue", "domain", "robot", "scene", "skeleton", "trajectories")
+    assert names == [f"{k}.schema.json" for k in kinds]
     scene = json.loads((tmp_path / "scene.schema.json").read_text())
     assert "robots" in scene["properties"]
 

@@ -117,7 +117,7 @@ def test_cli_writes_the_scene(tmp_path):
     (["--camera", "0,100"], "elevation"),
     (["--domain-view", "Breech"], "did you mean 'Breach'"),
     (["--scene", "no/such/scene.yaml"], "file not found"),
-    (["--result", "no/such/result.json"], "result file not found"),
+    (["--result", "no/such/result.json"], "file not found"),
     (["--out", "no/such/dir/x.png"], "cannot write"),
 ])
 def test_bad_input_exits_2(args, message, capsys):
