@@ -10,17 +10,17 @@ used, not in a fresh IK solution.
 TinyRenderer draws no transparency (an ``rgbaColor`` alpha is ignored) and no debug
 text, so ghosts and labels are drawn here: a ghost is the robot rendered in another state
 on its own, its pixels (segmentation mask) blended over the base picture where its depth
-is nearer; labels are a small bitmap font on a numpy canvas. PNGs are written with zlib,
-so drawing needs numpy and pybullet only.
+is nearer; shapes are numpy on the picture, text is Pillow's (DejaVu Sans when the
+system has it, for the Greek letters of candidate names; else Pillow's own font), and
+Pillow writes the PNGs and GIFs.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import secrets
-import struct
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -33,14 +33,15 @@ from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
 
-__all__ = ["Studio", "State", "Canvas", "Camera", "write_png", "PALETTE"]
+__all__ = ["Studio", "State", "Canvas", "Camera", "write_png", "write_gif", "PALETTE"]
 
 #: Colours (RGB 0-255) of things drawn over scenes: ghosts and markers cycle through
-#: ``ghosts``; domain views use kept / removed / chosen.
+#: ``ghosts``; domain views use kept / removed / rejected / chosen.
 PALETTE = {
     "ghosts": [(31, 119, 230), (240, 120, 20), (150, 60, 200), (20, 160, 140), (200, 40, 120), (110, 110, 20)],
     "kept": (40, 170, 60),
     "removed": (220, 40, 40),
+    "rejected": (245, 140, 20),
     "chosen": (31, 119, 230),
     "initial": (90, 90, 90),
     "text": (20, 20, 20),
@@ -57,33 +58,18 @@ _SKY = (236, 239, 243)
 _GRID_STEP = 0.5  # metres between floor grid lines
 
 
-# -- PNG -------------------------------------------------------------------------------------
-def write_png(path: str | os.PathLike, rgb: np.ndarray) -> Path:
-    """Write an (h, w, 3) uint8 image as an 8-bit RGB PNG, atomically.
-
-    The bytes go to a temporary file in the target folder, which is then renamed over
-    ``path``: a reader never sees half a picture, and a failed write leaves nothing.
-    """
+# -- files ----------------------------------------------------------------------------------
+def _atomic(path: str | os.PathLike, write) -> Path:
+    """Call ``write(tmp)`` on a temporary file in the target folder, then rename it over
+    ``path``: a reader never sees half a picture, and a failed write leaves nothing."""
     path = Path(path)
-    rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
-    h, w, c = rgb.shape
-    if c != 3:
-        raise ValueError(f"write_png takes an RGB image, got {c} channels")
-    # Filter type 0 (none) on every row: one zero byte in front of each scanline.
-    raw = np.concatenate([np.zeros((h, 1), np.uint8), rgb.reshape(h, w * 3)], axis=1).tobytes()
-
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
-
-    data = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-            + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
     # Opened by hand rather than with tempfile.mkstemp: mkstemp makes the file 0600,
     # and a picture should get the usual permissions (0666 less the umask).
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "wb") as f:
-            f.write(data)
+            write(f)
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -94,76 +80,52 @@ def write_png(path: str | os.PathLike, rgb: np.ndarray) -> Path:
     return path
 
 
-# -- bitmap font -------------------------------------------------------------------------------
-# 5 columns per glyph; 7 rows down to the baseline, two more for descenders. Drawn for
-# this module (public domain). Rows are separated by spaces, '#' is ink.
-_GLYPHS = {
-    " ": ".....", "!": "..#.. ..#.. ..#.. ..#.. ..#.. ..... ..#..", '"': ".#.#. .#.#.",
-    "#": ".#.#. .#.#. ##### .#.#. ##### .#.#. .#.#.", "$": "..#.. .#### #.#.. .###. ..#.# ####. ..#..",
-    "%": "##... ##..# ...#. ..#.. .#... #..## ...##", "&": ".##.. #..#. #.#.. .#... #.#.# #..#. .##.#",
-    "'": "..#.. ..#..", "(": "...#. ..#.. .#... .#... .#... ..#.. ...#.",
-    ")": ".#... ..#.. ...#. ...#. ...#. ..#.. .#...", "*": "..... ..#.. #.#.# .###. #.#.# ..#.. .....",
-    "+": "..... ..#.. ..#.. ##### ..#.. ..#.. .....", ",": "..... ..... ..... ..... ..... ..##. ..##. ...#. ..#..",
-    "-": "..... ..... ..... .###. ..... ..... .....", ".": "..... ..... ..... ..... ..... .##.. .##..",
-    "/": "..... ....# ...#. ..#.. .#... #.... .....",
-    "0": ".###. #...# #..## #.#.# ##..# #...# .###.", "1": "..#.. .##.. ..#.. ..#.. ..#.. ..#.. .###.",
-    "2": ".###. #...# ....# ...#. ..#.. .#... #####", "3": "##### ...#. ..#.. ...#. ....# #...# .###.",
-    "4": "...#. ..##. .#.#. #..#. ##### ...#. ...#.", "5": "##### #.... ####. ....# ....# #...# .###.",
-    "6": "..##. .#... #.... ####. #...# #...# .###.", "7": "##### ....# ...#. ..#.. .#... .#... .#...",
-    "8": ".###. #...# #...# .###. #...# #...# .###.", "9": ".###. #...# #...# .#### ....# ...#. .##..",
-    ":": "..... .##.. .##.. ..... .##.. .##.. .....", ";": "..... .##.. .##.. ..... .##.. .##.. ..#.. .#...",
-    "<": "...#. ..#.. .#... #.... .#... ..#.. ...#.", "=": "..... ..... ##### ..... ##### ..... .....",
-    ">": ".#... ..#.. ...#. ....# ...#. ..#.. .#...", "?": ".###. #...# ....# ...#. ..#.. ..... ..#..",
-    "@": ".###. #...# ....# .##.# #.#.# #.#.# .###.",
-    "A": ".###. #...# #...# ##### #...# #...# #...#", "B": "####. #...# #...# ####. #...# #...# ####.",
-    "C": ".###. #...# #.... #.... #.... #...# .###.", "D": "###.. #..#. #...# #...# #...# #..#. ###..",
-    "E": "##### #.... #.... ####. #.... #.... #####", "F": "##### #.... #.... ####. #.... #.... #....",
-    "G": ".###. #...# #.... #.### #...# #...# .####", "H": "#...# #...# #...# ##### #...# #...# #...#",
-    "I": ".###. ..#.. ..#.. ..#.. ..#.. ..#.. .###.", "J": "..### ...#. ...#. ...#. ...#. #..#. .##..",
-    "K": "#...# #..#. #.#.. ##... #.#.. #..#. #...#", "L": "#.... #.... #.... #.... #.... #.... #####",
-    "M": "#...# ##.## #.#.# #.#.# #...# #...# #...#", "N": "#...# #...# ##..# #.#.# #..## #...# #...#",
-    "O": ".###. #...# #...# #...# #...# #...# .###.", "P": "####. #...# #...# ####. #.... #.... #....",
-    "Q": ".###. #...# #...# #...# #.#.# #..#. .##.#", "R": "####. #...# #...# ####. #.#.. #..#. #...#",
-    "S": ".#### #.... #.... .###. ....# ....# ####.", "T": "##### ..#.. ..#.. ..#.. ..#.. ..#.. ..#..",
-    "U": "#...# #...# #...# #...# #...# #...# .###.", "V": "#...# #...# #...# #...# #...# .#.#. ..#..",
-    "W": "#...# #...# #...# #.#.# #.#.# #.#.# .#.#.", "X": "#...# #...# .#.#. ..#.. .#.#. #...# #...#",
-    "Y": "#...# #...# .#.#. ..#.. ..#.. ..#.. ..#..", "Z": "##### ....# ...#. ..#.. .#... #.... #####",
-    "[": ".###. .#... .#... .#... .#... .#... .###.", "\\": "..... #.... .#... ..#.. ...#. ....# .....",
-    "]": ".###. ...#. ...#. ...#. ...#. ...#. .###.", "^": "..#.. .#.#. #...#",
-    "_": "..... ..... ..... ..... ..... ..... ..... #####", "`": ".#... ..#..",
-    "a": "..... ..... .###. ....# .#### #...# .####", "b": "#.... #.... #.##. ##..# #...# #...# ####.",
-    "c": "..... ..... .###. #.... #.... #...# .###.", "d": "....# ....# .##.# #..## #...# #...# .####",
-    "e": "..... ..... .###. #...# ##### #.... .###.", "f": "..##. .#..# .#... ###.. .#... .#... .#...",
-    "g": "..... ..... .#### #...# #...# #...# .#### ....# .###.",
-    "h": "#.... #.... #.##. ##..# #...# #...# #...#", "i": "..#.. ..... .##.. ..#.. ..#.. ..#.. .###.",
-    "j": "...#. ..... ..##. ...#. ...#. ...#. ...#. #..#. .##..",
-    "k": "#.... #.... #..#. #.#.. ##... #.#.. #..#.", "l": ".##.. ..#.. ..#.. ..#.. ..#.. ..#.. .###.",
-    "m": "..... ..... ##.#. #.#.# #.#.# #.#.# #.#.#", "n": "..... ..... #.##. ##..# #...# #...# #...#",
-    "o": "..... ..... .###. #...# #...# #...# .###.",
-    "p": "..... ..... ####. #...# #...# #...# ####. #.... #....",
-    "q": "..... ..... .#### #...# #...# #...# .#### ....# ....#",
-    "r": "..... ..... #.##. ##..# #.... #.... #....", "s": "..... ..... .###. #.... .###. ....# ####.",
-    "t": ".#... .#... ###.. .#... .#... .#..# ..##.", "u": "..... ..... #...# #...# #...# #..## .##.#",
-    "v": "..... ..... #...# #...# #...# .#.#. ..#..", "w": "..... ..... #...# #...# #.#.# #.#.# .#.#.",
-    "x": "..... ..... #...# .#.#. ..#.. .#.#. #...#",
-    "y": "..... ..... #...# #...# #...# #...# .#### ....# .###.",
-    "z": "..... ..... ##### ...#. ..#.. .#... #####", "{": "...#. ..#.. ..#.. .#... ..#.. ..#.. ...#.",
-    "|": "..#.. ..#.. ..#.. ..#.. ..#.. ..#.. ..#..", "}": ".#... ..#.. ..#.. ...#. ..#.. ..#.. .#...",
-    "~": "..... ..... .#... #.#.# ...#.", "°": ".##.. #..#. .##..",
-    "θ": ".###. #...# #...# ##### #...# #...# .###.",
-}
-_GLYPH_W, _GLYPH_H = 5, 9
-_FONT: dict[str, np.ndarray] = {}
+def _image(rgb: np.ndarray):
+    from PIL import Image
+
+    rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
+    if rgb.ndim != 3 or rgb.shape[2] != 3:
+        raise ValueError(f"expected an (h, w, 3) RGB image, got shape {rgb.shape}")
+    return Image.fromarray(rgb, "RGB")
 
 
-def _glyph(ch: str) -> np.ndarray:
-    if not _FONT:
-        for key, rows in _GLYPHS.items():
-            bitmap = np.zeros((_GLYPH_H, _GLYPH_W), bool)
-            for r, row in enumerate(rows.split()):
-                bitmap[r] = [c == "#" for c in row]
-            _FONT[key] = bitmap
-    return _FONT.get(ch, _FONT["?"])
+def write_png(path: str | os.PathLike, rgb: np.ndarray) -> Path:
+    """Write an (h, w, 3) uint8 image as a PNG, atomically."""
+    image = _image(rgb)
+    return _atomic(path, lambda f: image.save(f, format="PNG"))
+
+
+def write_gif(path: str | os.PathLike, frames: Sequence[np.ndarray], durations: Sequence[float]) -> Path:
+    """Write (h, w, 3) uint8 frames as a looping GIF animation, atomically; frame ``i``
+    shows for ``durations[i]`` seconds (GIF counts in hundredths, at least 2)."""
+    if not frames:
+        raise ValueError("an animation needs at least one frame")
+    from PIL import Image
+
+    # One palette for every frame, so that colours do not flicker from frame to frame,
+    # made from a strip of frames spread over the animation (what moves, and the
+    # traces drawn as it goes, are in the later ones).
+    picks = sorted({round(i * (len(frames) - 1) / 7) for i in range(8)})
+    strip = _image(np.concatenate([frames[i] for i in picks], axis=0))
+    palette = strip.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+    images = [_image(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
+    ms = [max(20, int(round(d * 100)) * 10) for d in durations]
+    return _atomic(path, lambda f: images[0].save(f, format="GIF", save_all=True, append_images=images[1:],
+                                                  duration=ms, loop=0, disposal=1))
+
+
+# -- text ----------------------------------------------------------------------------------
+_FONT_PX = 10  # font size at scale 1, pixels
+
+
+@functools.lru_cache(maxsize=None)
+def _font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.truetype("DejaVuSans.ttf", size)
+    except OSError:
+        return ImageFont.load_default(size=size)
 
 
 # -- canvas ----------------------------------------------------------------------------------
@@ -177,9 +139,15 @@ class Canvas:
         self._boxes: list[tuple[int, int, int, int]] = []   # placed labels, for layout
 
     # sizes
+    @property
+    def font(self):
+        """The Pillow font text is drawn in, sized for the scale."""
+        return _font(_FONT_PX * self.scale)
+
     def text_size(self, text: str) -> tuple[int, int]:
-        s = self.scale
-        return (len(text) * (_GLYPH_W + 1) * s - s, 7 * s)
+        """Width and height of ``text`` as :meth:`text` draws it."""
+        ascent, descent = self.font.getmetrics()
+        return (int(math.ceil(self.font.getlength(text))), ascent + descent)
 
     def _blend(self, ys, xs, colour, alpha: float) -> None:
         ok = (ys >= 0) & (ys < self.h) & (xs >= 0) & (xs < self.w)
@@ -222,6 +190,33 @@ class Canvas:
         pts = np.unique(np.stack([ys, xs], 1), axis=0)
         self._blend(pts[:, 0], pts[:, 1], colour, alpha)
 
+    def polyline(self, points, colour, width: int = 1, alpha: float = 1.0, scene_depth=None) -> None:
+        """Straight segments through ``points`` in order, blended once (where segments
+        meet, the ink is not laid twice). Points are pixels (u, v), or (u, v, depth) with
+        ``scene_depth`` the picture's camera depths: then what lies behind the scene's
+        surfaces is hidden."""
+        if len(points) < 2:
+            return
+        pts = np.asarray(points, float)
+        layer = np.zeros((self.h, self.w), bool)
+        for a, b in zip(pts, pts[1:]):
+            n = int(max(abs(b[0] - a[0]), abs(b[1] - a[1]))) + 1
+            if n > 4 * (self.w + self.h):   # a point far off the picture: skip the segment
+                continue
+            f = np.linspace(0.0, 1.0, n)
+            xs = np.round(a[0] + (b[0] - a[0]) * f).astype(int)
+            ys = np.round(a[1] + (b[1] - a[1]) * f).astype(int)
+            zs = a[2] + (b[2] - a[2]) * f if scene_depth is not None else None
+            for dx in range(-(width // 2), width - width // 2):
+                for dy in range(-(width // 2), width - width // 2):
+                    x, y = xs + dx, ys + dy
+                    ok = (x >= 0) & (x < self.w) & (y >= 0) & (y < self.h)
+                    if zs is not None:
+                        ok[ok] &= zs[ok] <= scene_depth[y[ok], x[ok]] * 1.002 + 0.005
+                    layer[y[ok], x[ok]] = True
+        ys, xs = np.nonzero(layer)
+        self._blend(ys, xs, colour, alpha)
+
     def disc(self, centre, radius: float, colour, alpha: float = 1.0) -> None:
         """A filled circle."""
         cx, cy = centre
@@ -231,20 +226,25 @@ class Canvas:
         self._blend(ys[inside], xs[inside], colour, alpha)
 
     def text(self, x: int, y: int, text: str, colour=PALETTE["text"]) -> None:
-        """Draw ``text`` with its top-left corner at (x, y) (baseline at y + 7 * scale)."""
-        s = self.scale
-        for i, ch in enumerate(text):
-            g = _glyph(ch)
-            if s > 1:
-                g = np.kron(g, np.ones((s, s), bool))
-            ys, xs = np.nonzero(g)
-            self._blend(ys + int(y), xs + int(x) + i * (_GLYPH_W + 1) * s, colour, 1.0)
+        """Draw ``text`` with its top-left corner at (x, y)."""
+        from PIL import Image, ImageDraw
+
+        tw, th = self.text_size(text)
+        x0, y0 = max(0, int(x)), max(0, int(y))
+        x1, y1 = min(self.w, int(x) + tw + 1), min(self.h, int(y) + th + 1)
+        if x0 >= x1 or y0 >= y1:
+            return
+        # Only the patch under the text goes through Pillow.
+        patch = Image.fromarray(np.ascontiguousarray(self.rgb[y0:y1, x0:x1]), "RGB")
+        ImageDraw.Draw(patch).text((int(x) - x0, int(y) - y0), text, fill=tuple(int(c) for c in colour),
+                                   font=self.font)
+        self.rgb[y0:y1, x0:x1] = np.asarray(patch)
 
     def tag(self, x: int, y: int, text: str, colour, border=None) -> tuple[int, int, int, int]:
         """Text on a light box with a coloured border; returns the box."""
         tw, th = self.text_size(text)
         pad = 2 * self.scale
-        box = (int(x), int(y), int(x) + tw + 2 * pad, int(y) + th + 2 * pad + self.scale)
+        box = (int(x), int(y), int(x) + tw + 2 * pad, int(y) + th + 2 * pad)
         self.rect(*box, (255, 255, 255), 0.82)
         self.frame(*box, border or colour)
         self.text(box[0] + pad, box[1] + pad, text, colour)
@@ -259,7 +259,7 @@ class Canvas:
             return None
         tw, th = self.text_size(text)
         pad = 2 * self.scale
-        bw, bh = tw + 2 * pad, th + 2 * pad + self.scale
+        bw, bh = tw + 2 * pad, th + 2 * pad
         gap = 4 * self.scale
         best = None
         # Candidate spots on rings of growing radius around the anchor, up-right first;
@@ -299,7 +299,8 @@ class Canvas:
         if not entries:
             return
         s = self.scale
-        line_h = 11 * s
+        th = self.text_size("Hg")[1]
+        line_h = th + 2 * s
         width = max(self.text_size(t)[0] for t, _ in entries) + 20 * s
         height = line_h * len(entries) + 6 * s
         x0 = 6 * s if "left" in corner else self.w - width - 6 * s
@@ -308,18 +309,20 @@ class Canvas:
         self.rect(*box, (255, 255, 255), 0.85)
         self.frame(*box, (120, 120, 120))
         for i, (text, colour) in enumerate(entries):
-            y = y0 + 4 * s + i * line_h
-            self.rect(x0 + 4 * s, y, x0 + 12 * s, y + 8 * s, colour)
-            self.text(x0 + 16 * s, y + s, text)
+            y = y0 + 3 * s + i * line_h
+            top = y + (th - 8 * s) // 2
+            self.rect(x0 + 4 * s, top, x0 + 12 * s, top + 8 * s, colour)
+            self.text(x0 + 16 * s, y, text)
         self._boxes.append(box)
 
     def caption(self, text: str) -> None:
         """A line of text along the top edge."""
         s = self.scale
         tw, th = self.text_size(text)
-        max_chars = max(4, (self.w - 12 * s) // ((_GLYPH_W + 1) * s))
-        if len(text) > max_chars:
-            text = text[:max_chars - 3] + "..."
+        if tw > self.w - 12 * s:
+            while len(text) > 4 and self.text_size(text + "...")[0] > self.w - 12 * s:
+                text = text[:-1]
+            text += "..."
             tw, th = self.text_size(text)
         box = (0, 0, min(self.w, tw + 12 * s), th + 8 * s)
         self.rect(*box, (255, 255, 255), 0.85)
@@ -359,12 +362,23 @@ class Camera:
         forward, _, _ = self.axes()
         return self.target - forward * self.distance
 
+    @property
+    def clip(self) -> tuple[float, float]:
+        """Near and far clipping distances."""
+        return max(0.02, self.distance * 0.02), self.distance * 4 + 10.0
+
     def matrices(self, pb) -> tuple[list, list]:
         _, _, up = self.axes()
         view = pb.computeViewMatrix(self.eye.tolist(), self.target.tolist(), up.tolist())
-        near = max(0.02, self.distance * 0.02)
-        proj = pb.computeProjectionMatrixFOV(self.fov, self.width / self.height, near, self.distance * 4 + 10.0)
+        near, far = self.clip
+        proj = pb.computeProjectionMatrixFOV(self.fov, self.width / self.height, near, far)
         return view, proj
+
+    def distances(self, depth: np.ndarray) -> np.ndarray:
+        """A picture's depth buffer (0..1, as the renderer writes it) as camera depths,
+        the units of :meth:`project`'s third column."""
+        near, far = self.clip
+        return far * near / (far - (far - near) * depth.astype(float))
 
     def project(self, points) -> np.ndarray:
         """Pixel coordinates (u, v) and camera depth of world points, shape (n, 3)."""
@@ -564,6 +578,13 @@ class Studio:
 
     def end_effector(self, robot: str, hand: str) -> Pose:
         """Where a hand is now (after :meth:`show`)."""
+        return self.sim.end_effector(robot, hand)
+
+    def hand_at(self, robot: str, hand: str, base: Pose, q) -> Pose:
+        """Forward kinematics: where the hand is with the base at ``base`` and its arm at
+        ``q``. Moves the robot: :meth:`show` a state afterwards."""
+        self.sim.set_base(robot, base)
+        self.sim.set_arm(robot, hand, q)
         return self.sim.end_effector(robot, hand)
 
     def bounds(self) -> np.ndarray:
@@ -774,6 +795,13 @@ class Studio:
             out = base.rgb.astype(float)
             out[hidden] = out[hidden] * (1 - alpha) + alone.rgb[hidden].astype(float) * alpha
             base.rgb[:] = np.clip(out, 0, 255).astype(np.uint8)
+
+    def pixels(self, points) -> list[tuple[float, float, float] | None]:
+        """Where many world points land in the picture, with their camera depth:
+        ``(u, v, depth)`` each, None behind the camera."""
+        if not len(points):
+            return []
+        return [(float(u), float(v), float(z)) if z > 0 else None for u, v, z in self.camera.project(points)]
 
     def pixel(self, xyz) -> tuple[float, float] | None:
         """Where a world point lands in the picture (None behind the camera)."""

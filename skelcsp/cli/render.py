@@ -6,8 +6,9 @@ import math
 import sys
 
 from skelcsp.cli._common import add_inputs
-from skelcsp.pictures.render import (RenderInfo, check_size, file_safe, load_result, render_domain, render_frames,
-                                     render_result, render_scene, result_poses, skeleton_variable)
+from skelcsp.pictures.render import (RenderInfo, check_size, file_safe, load_result, render_animation,
+                                     render_domain, render_frames, render_result, render_scene, result_poses,
+                                     skeleton_variable)
 from skelcsp.schemas.errors import InputError, Diagnostic, SkelcspError
 
 __all__ = ["register"]
@@ -16,10 +17,11 @@ __all__ = ["register"]
 def register(subparsers) -> None:
     """Add the ``render`` command to the CLI's subparsers."""
     p = subparsers.add_parser(
-        "render", help="draw a scene, a solution, a domain (Figure 7) or key frames as PNG",
+        "render", help="draw a scene, a solution, a domain (Figure 7), key frames or an animation",
         description="Draw a PNG with PyBullet's TinyRenderer (headless). Without a skeleton "
         "or --result: the scene. With a SKELETON or --result: its solution. --domain-view "
-        "VAR: the candidates of one variable. --frames DIR: one picture per key pose.")
+        "VAR: the candidates of one variable. --frames DIR: one picture per key pose. "
+        "--animate GIF: the whole plan in motion.")
     add_inputs(p)
     p.add_argument("--out", help="PNG to write (default: scene.png, result.png or domain-VAR.png)")
     p.add_argument("--size", default="640x480", help="picture size WIDTHxHEIGHT (default: 640x480)")
@@ -27,7 +29,12 @@ def register(subparsers) -> None:
     p.add_argument("--result", help="a saved `skelcsp check --json` result to draw (not solved again)")
     p.add_argument("--domain-view", metavar="VAR", help="draw the candidates of variable VAR, kept and "
                    "removed, and list them numbered with the removal reasons")
-    p.add_argument("--frames", metavar="DIR", help="write one PNG per key pose, in skeleton order, to DIR")
+    p.add_argument("--frames", metavar="DIR", help="write one PNG per key pose, in skeleton order, to DIR, "
+                   "each with the trace of the motion that led there")
+    p.add_argument("--animate", metavar="GIF", help="write an animation of the whole plan, played from "
+                   "its trajectories, to GIF")
+    p.add_argument("--fps", type=float, default=10.0, help="with --animate: pictures per second of motion "
+                   "(default: 10)")
     p.add_argument("--camera", metavar="AZ,EL", help="view direction: azimuth and elevation in degrees "
                    "(default: -70,45; 65 elevation for base-pose domains)")
     p.add_argument("--seed", type=int, default=0, help="seed of the check and of the IK the arms are "
@@ -60,9 +67,15 @@ def _solve(compiled, args) -> dict:
     from skelcsp.compiler import check, options_from
     from skelcsp.plugins import open_backend
 
+    from skelcsp.compiler import trajectory_document
+
     with open_backend("pybullet", compiled.scene, compiled.model.robots, seed=args.seed) as backend:
         result = check(compiled, backend, options_from("paper", seed=args.seed, timeout=args.timeout))
-    return result.to_dict(domains=True)
+    data = result.to_dict(domains=True)
+    if result.status == "feasible":
+        data["trajectories"] = trajectory_document(compiled.scene, result.trajectories, backend="pybullet",
+                                                   seed=args.seed, notes=result.notes)
+    return data
 
 
 def _run(args) -> int:
@@ -71,7 +84,7 @@ def _run(args) -> int:
     size = _parse_size(args.size)
     camera = _parse_camera(args.camera)
     common = {"size": size, "legend": args.legend, "camera": camera}
-    wants_solution = args.result or args.domain_view or args.frames or args.skeleton
+    wants_solution = args.result or args.domain_view or args.frames or args.animate or args.skeleton
     if not wants_solution:
         out = args.out or "scene.png"
         from skelcsp.schemas.load import load_scene
@@ -106,6 +119,11 @@ def _run(args) -> int:
         return 0
     if data is None:
         data = _solve(compiled, args)
+    if args.animate:
+        info = render_animation(compiled, data, args.animate, seed=args.seed, fps=args.fps, **common)
+        _report(info)
+        if not (args.frames or args.out):
+            return 0
     if args.frames:
         info = render_frames(compiled, data, args.frames, seed=args.seed, **common)
         for path, text in zip(info.paths, info.frames):

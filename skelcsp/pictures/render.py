@@ -10,13 +10,16 @@ or its saved ``to_dict()`` form); :mod:`skelcsp.backends.pybullet.studio` draws 
   its arm at the grasp or place pose it reaches there, gripper markers at the other hand
   poses, the object at its placement, every pose labelled by its reference name.
 * :func:`render_domain` -- the paper's Figure 7: every candidate of one variable as a
-  numbered marker, kept / removed / chosen in three colours, with the removal reasons.
+  numbered marker, kept / removed / rejected / chosen in four colours, with the reasons.
 * :func:`render_frames` -- one picture per key pose, in the order the skeleton moves.
+
+* :func:`render_animation` -- a GIF of the whole plan, played from its trajectories.
 
 Key poses follow the skeleton's motions: every path constraint (``validBasePath``,
 ``validHandPath``) ends at a pose, and the world it declares (objects resting, objects
-held) is the world during that motion. Planned paths themselves are not drawn: the
-backend's path hooks return a verdict, not the path.
+held) is the world during that motion. The motions themselves come from the result's
+trajectories (:class:`~skelcsp.compiler.Trajectory`): frames draw their traces, the
+animation plays them; arms are drawn in the configurations the checks recorded.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from pathlib import Path
 
 from skelcsp.schemas.errors import InputError, Diagnostic, SkelcspError, did_you_mean
 
-__all__ = ["render_scene", "render_result", "render_domain", "render_frames",
+__all__ = ["render_scene", "render_result", "render_domain", "render_frames", "render_animation",
            "RenderInfo", "Keyframe", "keyframes", "load_result", "result_poses", "check_size",
            "skeleton_variable", "file_safe"]
 
@@ -63,6 +66,7 @@ class Keyframe:
     objects: dict                        # object -> Pose (resting)
     held: list                           # (robot, hand, object, grasp: hand pose in object frame)
     motion: str = ""                     # "base" | "hand" | "" (start, or no motion)
+    constraint: str = ""                 # the path constraint whose motion ends here
 
 
 # -- results ---------------------------------------------------------------------------------
@@ -233,6 +237,7 @@ def keyframes(compiled, poses: dict) -> list[Keyframe]:
             new = [goal] + [ref for _, ref in spec.world.objects if ref in model.variables and ref not in shown]
             frame.refs = list(dict.fromkeys(new))
             frame.step = spec.step
+            frame.constraint = spec.label
             frame.text = f"{_step_text(compiled, spec)}: {', '.join(frame.refs)}"
             shown.update(frame.refs)
             frames.append(frame)
@@ -304,13 +309,46 @@ def _studio(compiled_or_scene, seed: int):
     return Studio(compiled_or_scene, load_robots(compiled_or_scene), seed=seed)
 
 
-def _state(studio, frame: Keyframe, notes: list[str]):
-    """The drawable state of a moment: arms by the checks' IK (tucked when none)."""
+def _configurations(data: dict, poses: dict) -> dict:
+    """(base pose, hand pose) -> the arm configuration the checks recorded for it, from
+    the result's hand-pose bindings."""
+    known = {}
+    for ref, binding in (data.get("bindings") or {}).items():
+        config = binding.get("configuration") if isinstance(binding, dict) else None
+        if not isinstance(config, dict) or not _pose_ok(binding):
+            continue
+        base = next((p for r, p in poses.items() if r.lower() == str(config.get("base", "")).lower()), None)
+        joints = config.get("joints")
+        if base is not None and isinstance(joints, dict):
+            from skelcsp.schemas.geometry import Pose
+
+            known[(base, Pose(tuple(binding["xyz"]), tuple(binding["quat"])))] = tuple(float(v) for v in joints.values())
+    return known
+
+
+def _trajectories(result, data: dict) -> list:
+    """The result's trajectories: a Result's own, or those of a saved result that holds
+    a trajectory document (``check --json --trajectories``)."""
+    if not isinstance(result, dict):
+        return list(getattr(result, "trajectories", []))
+    document = data.get("trajectories")
+    if not isinstance(document, dict):
+        return []
+    from skelcsp.compiler import read_trajectories
+
+    return read_trajectories(document, "<result>")[2]
+
+
+def _state(studio, frame: Keyframe, notes: list[str], known: dict | None = None):
+    """The drawable state of a moment: arms in the configurations the result recorded,
+    else by the checks' IK (tucked when none)."""
     from skelcsp.backends.pybullet.studio import State
 
     st = State(bases=dict(frame.bases), objects=dict(frame.objects), held=list(frame.held))
     for (r, hand), target in frame.hands.items():
-        q = studio.ik(r, hand, frame.bases[r], target)
+        q = (known or {}).get((frame.bases[r], target)) if not isinstance(target, str) else None
+        if q is None:
+            q = studio.ik(r, hand, frame.bases[r], target)
         if q is None:
             notes.append(f"{frame.text}: no IK solution for robot {r}'s {hand} at this base; arm drawn tucked")
             q = studio.tuck(r, hand)
@@ -410,6 +448,7 @@ def render_result(compiled, result, path, *, size=DEFAULT_SIZE, legend: bool = F
         return _render_failure(compiled, data, path, size=size, legend=legend, seed=seed, camera=camera, t0=t0)
     poses = result_poses(compiled, data)
     frames = keyframes(compiled, poses)
+    known = _configurations(data, poses)
     info = RenderInfo(size=size)
     model = compiled.model
     colours = PALETTE["ghosts"]
@@ -431,7 +470,7 @@ def render_result(compiled, result, path, *, size=DEFAULT_SIZE, legend: bool = F
         shown_hands = set()
         states = []
         for b, frame, colour in ghosts:
-            st = _state(studio, frame, info.notes)
+            st = _state(studio, frame, info.notes, known)
             states.append((b, frame, st, colour))
             for (r, h), target in frame.hands.items():
                 if target != TUCK:
@@ -464,7 +503,7 @@ def render_result(compiled, result, path, *, size=DEFAULT_SIZE, legend: bool = F
             if any(o == obj and p.distance(poses[v])[0] < 0.01 for o, p in held_poses):
                 continue
             placements.append((v, obj))
-        start = _state(studio, frames[0], info.notes)
+        start = _state(studio, frames[0], info.notes, known)
         if placements:
             studio.show(State(objects={o: poses[v] for v, o in placements}))
             pts.append(studio.bounds())
@@ -603,7 +642,8 @@ def render_domain(compiled, result, variable: str, path, *, size=DEFAULT_SIZE, l
     numbered as in the picture (``info.rows``: number, status, candidate, reason).
 
     Base poses are drawn as floor discs with a heading arrow, hand poses as small open
-    grippers, object poses as footprints; kept candidates green, removed red, the chosen
+    grippers, object poses as footprints; kept candidates green, removed (by
+    preprocessing) red, rejected (by a constraint the search asked) orange, the chosen
     one blue. ``result`` must carry domains (a Result, or ``to_dict(domains=True)``).
     A candidate anchored on a variable the result left unbound has no pose: it is listed,
     not drawn.
@@ -672,16 +712,19 @@ def render_domain(compiled, result, variable: str, path, *, size=DEFAULT_SIZE, l
         shot = studio.snap()
         studio.xray(shot)
         canvas = Canvas(shot.rgb, _scale(size))
-        counts = {s: sum(r["status"] == s for r in info.rows) for s in ("kept", "removed", "chosen")}
+        statuses = ("kept", "rejected", "removed", "chosen")
+        counts = {s: sum(r["status"] == s for r in info.rows) for s in statuses}
+        rejected = f", {counts['rejected']} rejected in search" if counts["rejected"] else ""
         canvas.caption(title or f"domain of {var} ({vtype}): {len(rows)} candidates, "
-                       f"{counts['kept'] + counts['chosen']} kept, {counts['removed']} removed")
+                       f"{counts['kept'] + counts['chosen']} kept, {counts['removed']} removed{rejected}")
         for i, anchor, colour in numbered:
             px = studio.pixel(anchor)
             if px is not None:
                 canvas.label(px, str(i), _darker(colour))
         if legend:
             _legend(studio, canvas, compiled.scene)
-        canvas.key([(f"{s} ({counts[s]})", PALETTE[s]) for s in ("kept", "removed", "chosen") if counts[s]])
+        names = {"rejected": "rejected in search", "removed": "removed (preprocessing)"}
+        canvas.key([(f"{names.get(s, s)} ({counts[s]})", PALETTE[s]) for s in statuses if counts[s]])
         return _finish(canvas, path, info, t0)
 
 
@@ -704,7 +747,9 @@ def render_frames(compiled, result, folder, *, size=DEFAULT_SIZE, legend: bool =
     """Write one PNG per key moment of a feasible result into ``folder`` (created):
     ``000-initial.png``, then ``NNN-<ref>.png`` for the end of every motion in skeleton
     order, the robot solid, the pose reached labelled, the step as caption. Every frame
-    has the same camera. Key poses only: planned paths are not drawn.
+    has the same camera. With the result's trajectories, each frame also draws the
+    motion that led to it -- a base's trace on the floor, the hand's trace in space --
+    over the fainter traces of the motions before.
     """
     from skelcsp.backends.pybullet.studio import PALETTE, Canvas
     from skelcsp.schemas.geometry import Pose
@@ -717,25 +762,40 @@ def render_frames(compiled, result, folder, *, size=DEFAULT_SIZE, legend: bool =
                            "(use --domain-view to see why)")
     poses = result_poses(compiled, data)
     frames = keyframes(compiled, poses)
+    known = _configurations(data, poses)
+    motions = {t.constraint: t for t in _trajectories(result, data)}
     folder = Path(folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise SkelcspError(f"cannot create the frames folder {folder}: {exc.strerror}") from None
     info = RenderInfo(size=size)
+    if not motions:
+        info.notes.append("the result holds no trajectories: motions are not traced "
+                          "(save it with `skelcsp check --json --trajectories FILE`)")
     import numpy as np
 
     with _studio(compiled, seed) as studio:
-        states = [_state(studio, f, info.notes) for f in frames]
-        pts = []
+        traces = {label: _trace(studio, t) for label, t in motions.items()}
+        states = [_state(studio, f, info.notes, known) for f in frames]
+        pts = [trace for trace in traces.values() if len(trace)]
         for st in states:
             studio.show(st)
             pts.append(studio.bounds())
         studio.frame(*size, points=np.concatenate(pts), **_camera_args(camera))
         width = len(str(len(frames) - 1))
+        pixels = {label: studio.pixels(trace) for label, trace in traces.items()}
+        done: list[str] = []
         for k, (frame, st) in enumerate(zip(frames, states)):
             studio.show(st)
-            canvas = Canvas(studio.snap().rgb, _scale(size))
+            shot = studio.snap()
+            canvas = Canvas(shot.rgb, _scale(size))
+            depth = studio.camera.distances(shot.depth)
+            for label in done:
+                _draw_trace(canvas, motions[label], pixels[label], depth, alpha=0.35)
+            if frame.constraint in motions:
+                _draw_trace(canvas, motions[frame.constraint], pixels[frame.constraint], depth)
+                done.append(frame.constraint)
             # The pose first: a narrow picture cuts the caption's end, not its point.
             where = frame.text.rsplit(": ", 1)[0]
             canvas.caption(f"{k}/{len(frames) - 1}  " + (f"{', '.join(frame.refs)}  {where}" if k else frame.text))
@@ -755,6 +815,123 @@ def render_frames(compiled, result, folder, *, size=DEFAULT_SIZE, legend: bool =
             name = "initial" if k == 0 else file_safe(frame.refs[0] if frame.refs else f"frame{k}")
             info.paths.append(write(canvas, folder / f"{k:0{max(3, width)}d}-{name}.png"))
             info.frames.append(frame.text)
+    info.seconds = round(time.perf_counter() - t0, 3)
+    return info
+
+
+#: Height of a base's trace above the floor, m (on the floor it would fight the grid).
+_FLOOR_TRACE_Z = 0.004
+
+
+def _trace_point(studio, trajectory, q) -> tuple[float, float, float]:
+    """Where a trajectory's trace is at state ``q``: a base's (x, y) on the floor, or an
+    arm's end effector in space (forward kinematics)."""
+    if trajectory.kind == "base":
+        return (q[0], q[1], _FLOOR_TRACE_Z)
+    return studio.hand_at(trajectory.robot, trajectory.hand, trajectory.base, q).xyz
+
+
+def _trace(studio, trajectory):
+    """The points a trajectory's trace passes through, one per waypoint, shape (n, 3)."""
+    import numpy as np
+
+    return np.array([_trace_point(studio, trajectory, q) for q in trajectory.waypoints], float)
+
+
+def _draw_trace(canvas, trajectory, pixels, depth, alpha: float = 1.0) -> None:
+    """A trace (its points' ``pixels`` with depths) as a line on the picture, hidden
+    behind what the picture's camera ``depth`` shows nearer: bases in the first ghost
+    colour, hands in the second."""
+    from skelcsp.backends.pybullet.studio import PALETTE
+
+    colour = PALETTE["ghosts"][0 if trajectory.kind == "base" else 1]
+    canvas.polyline([p for p in pixels if p is not None], colour, width=2 * canvas.scale, alpha=alpha,
+                    scene_depth=depth)
+
+
+def render_animation(compiled, result, path, *, size=DEFAULT_SIZE, fps: float = 10.0, seed: int = 0,
+                     camera=None, legend: bool = False) -> RenderInfo:
+    """Write a looping GIF of a feasible result's whole plan, played from its
+    trajectories in real time (``fps`` pictures per second of motion, and each motion's
+    last state): the robot moving, held objects riding with their hands, the trace of
+    the motion under way drawn as it goes. Every picture has the same camera.
+    ``info.frames`` lists what each picture shows."""
+    import numpy as np
+
+    from skelcsp.backends.pybullet.studio import Canvas, State, write_gif
+
+    t0 = time.perf_counter()
+    size = check_size(size)
+    if not (0.5 <= fps <= 50):
+        raise SkelcspError(f"an animation takes 0.5 to 50 pictures per second, not {fps}")
+    data = _as_dict(result)
+    if data["status"] != "feasible":
+        raise SkelcspError(f"the result is {data['status']}: there is no plan to animate")
+    motions = _trajectories(result, data)
+    if not motions:
+        raise SkelcspError("the result holds no trajectories to animate: let `skelcsp render` solve, "
+                           "or save the result with `skelcsp check --json --trajectories FILE`")
+    info = RenderInfo(size=size)
+    initial = _initial(compiled)
+
+    def state(trajectory, q) -> State:
+        robot = trajectory.robot
+        st = State(bases={r: p for r, p in initial.bases.items()}, objects=dict(trajectory.world.objects))
+        st.bases[robot] = trajectory.base_at(q)
+        for (r, hand) in initial.hands:
+            st.arms[(r, hand)] = studio.tuck(r, hand)
+        for hand, q_arm in trajectory.arms_at(q).items():
+            st.arms[(robot, hand)] = q_arm
+        for h in trajectory.world.held:
+            owner = _owner(compiled, h.hand)
+            if owner is not None:
+                st.held.append((owner, h.hand, h.obj, h.grasp))
+        return st
+
+    with _studio(compiled, seed) as studio:
+        traces = [_trace(studio, t) for t in motions]
+        # Pictures: every 1/fps s of each motion, and its last state.
+        shots = []
+        for i, t in enumerate(motions):
+            times = list(np.arange(0.0, t.duration, 1.0 / fps)) + [t.duration]
+            for at in times:
+                k = min(int(np.searchsorted(t.times, at, side="right")) - 1, len(t.times) - 1)
+                k = max(k, 0)
+                if k + 1 < len(t.times) and t.times[k + 1] > t.times[k]:
+                    f = (at - t.times[k]) / (t.times[k + 1] - t.times[k])
+                    q = tuple(a + (b - a) * f for a, b in zip(t.waypoints[k], t.waypoints[k + 1]))
+                else:
+                    q = t.waypoints[k]
+                shots.append((i, at, k, q))
+        pts = [trace for trace in traces]
+        for i, t in enumerate(motions):
+            for q in (t.waypoints[0], t.waypoints[-1]):
+                studio.show(state(t, q))
+                pts.append(studio.bounds())
+        studio.frame(*size, points=np.concatenate(pts), **_camera_args(camera))
+        pixels = [studio.pixels(trace) for trace in traces]
+        heads = [studio.pixels([_trace_point(studio, motions[i], q)])[0] for i, _, _, q in shots]
+        pictures, durations = [], []
+        for n, (i, at, k, q) in enumerate(shots):
+            t = motions[i]
+            studio.show(state(t, q))
+            shot = studio.snap()
+            canvas = Canvas(shot.rgb, _scale(size))
+            depth = studio.camera.distances(shot.depth)
+            _draw_trace(canvas, t, pixels[i], depth, alpha=0.35)
+            _draw_trace(canvas, t, pixels[i][:k + 1] + [heads[n]], depth)
+            elapsed = sum(m.duration for m in motions[:i]) + at
+            canvas.caption(f"{elapsed:5.1f} s  step {t.step} {t.constraint.rsplit(' [', 1)[0]}")
+            if legend:
+                _legend(studio, canvas, compiled.scene)
+            pictures.append(canvas.rgb)
+            last = n + 1 == len(shots) or shots[n + 1][0] != i
+            durations.append(1.0 / fps if not last else max(1.0 / fps, 0.5))
+            info.frames.append(f"{elapsed:.2f} s: {t.constraint}")
+        try:
+            info.paths.append(write_gif(path, pictures, durations))
+        except OSError as exc:
+            raise SkelcspError(f"cannot write {path}: {exc.strerror or exc}") from None
     info.seconds = round(time.perf_counter() - t0, 3)
     return info
 

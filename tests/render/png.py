@@ -1,34 +1,27 @@
-"""Read back the PNGs skelcsp writes (8-bit RGB, filter 0 on every row), checking chunk CRCs."""
-
-import struct
-import zlib
+"""Read back the pictures skelcsp writes."""
 
 import numpy as np
+from PIL import Image
 
 
 def read_png(path) -> np.ndarray:
-    data = open(path, "rb").read()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-    i, idat, size = 8, b"", None
-    kinds = []
-    while i < len(data):
-        (n,) = struct.unpack(">I", data[i:i + 4])
-        kind, body = data[i + 4:i + 8], data[i + 8:i + 8 + n]
-        (crc,) = struct.unpack(">I", data[i + 8 + n:i + 12 + n])
-        assert zlib.crc32(kind + body) & 0xFFFFFFFF == crc, f"bad CRC in {kind!r}"
-        kinds.append(kind)
-        if kind == b"IHDR":
-            w, h, depth, colour = struct.unpack(">IIBB", body[:10])
-            assert (depth, colour) == (8, 2), "expected 8-bit RGB"
-            size = (w, h)
-        elif kind == b"IDAT":
-            idat += body
-        i += 12 + n
-    assert kinds[0] == b"IHDR" and kinds[-1] == b"IEND"
-    w, h = size
-    raw = np.frombuffer(zlib.decompress(idat), np.uint8).reshape(h, w * 3 + 1)
-    assert (raw[:, 0] == 0).all(), "only filter type 0 is written"
-    return raw[:, 1:].reshape(h, w, 3)
+    """An (h, w, 3) uint8 array of a PNG; fails on anything else."""
+    with Image.open(path) as image:
+        assert image.format == "PNG", f"not a PNG: {image.format}"
+        assert image.mode == "RGB", f"expected an RGB picture, got {image.mode}"
+        return np.asarray(image).copy()
+
+
+def read_gif(path) -> list[np.ndarray]:
+    """Every frame of a GIF, as (h, w, 3) uint8 arrays, and the GIF's frame durations (ms)."""
+    frames, durations = [], []
+    with Image.open(path) as image:
+        assert image.format == "GIF", f"not a GIF: {image.format}"
+        for i in range(image.n_frames):
+            image.seek(i)
+            frames.append(np.asarray(image.convert("RGB")).copy())
+            durations.append(image.info.get("duration"))
+    return frames, durations
 
 
 def difference(a: np.ndarray, b: np.ndarray) -> float:
