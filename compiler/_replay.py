@@ -82,8 +82,8 @@ def replay(trajectories, backend, *, linear_step: float = LINEAR_STEP, angular_s
     order."""
     if linear_step <= 0 or angular_step <= 0:
         raise SkelcspError(f"replay resolution must be positive, got {linear_step} m and {angular_step} rad")
-    proximity = getattr(backend, "proximity", None)
-    if proximity is None:
+    # Looked up on the class: a backend answering every hook through __getattr__ has none.
+    if not callable(getattr(type(backend), "proximity", None)):
         raise SkelcspError(f"backend {getattr(backend, 'name', backend)!r} offers no proximity(): "
                            "it checks skeletons but cannot replay trajectories")
     reports = []
@@ -92,7 +92,7 @@ def replay(trajectories, backend, *, linear_step: float = LINEAR_STEP, angular_s
         touching: dict[tuple[str, str], dict] = {}
         for t, state in interpolate(trajectory, linear_step, angular_step):
             report.states += 1
-            seen = proximity(trajectory.world, robot=trajectory.robot, base=trajectory.base_at(state),
+            seen = backend.proximity(trajectory.world, robot=trajectory.robot, base=trajectory.base_at(state),
                              arms=trajectory.arms_at(state), horizon=horizon)
             if seen.clearance < report.clearance or (report.nearest is None and seen.nearest is not None):
                 report.clearance, report.nearest, report.at = seen.clearance, seen.nearest, t

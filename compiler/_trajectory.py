@@ -52,8 +52,9 @@ class Trajectory:
 
     ``kind`` is ``"base"`` (``joints`` are :data:`BASE_JOINTS`, the arms tucked) or
     ``"arm"`` (the hand's arm joints at the fixed ``base``); ``units`` say "m" or "rad"
-    per coordinate. ``times[i]`` is when ``waypoints[i]`` is reached, from 0 at the
-    start of this motion. ``world`` is what rests where and what is held during the
+    per coordinate, ``speeds`` the top speed of each (per second; a base's x and y share
+    one, for the distance on the floor). ``times[i]`` is when ``waypoints[i]`` is
+    reached, from 0 at the start of this motion. ``world`` is what rests where and what is held during the
     motion; ``held[i]`` maps each held object to its world pose at ``waypoints[i]``
     (empty when the backend offers no forward kinematics). ``resolution`` is what the
     backend says the path was checked at (per coordinate, None if it does not say).
@@ -67,6 +68,7 @@ class Trajectory:
     kind: str
     joints: tuple[str, ...]
     units: tuple[str, ...]
+    speeds: tuple[float, ...]
     waypoints: tuple[State, ...]
     times: tuple[float, ...]
     resolution: State | None
@@ -92,6 +94,7 @@ class Trajectory:
         return {
             "constraint": self.constraint, "step": self.step, "action": self.action, "robot": self.robot,
             "hand": self.hand, "kind": self.kind, "joints": list(self.joints), "units": list(self.units),
+            "speeds": list(self.speeds),
             "base": None if self.base is None else self.base.to_dict(),
             "resolution": None if self.resolution is None else list(self.resolution),
             "duration": round(self.duration, 6),
@@ -116,7 +119,8 @@ class Trajectory:
         if data["kind"] not in ("base", "arm"):
             raise ValueError(f"kind is base or arm, not {data['kind']!r}")
         return cls(str(data["constraint"]), int(data["step"]), str(data.get("action", "")), str(data["robot"]),
-                   data.get("hand"), data["kind"], joints, tuple(data["units"]), waypoints,
+                   data.get("hand"), data["kind"], joints, tuple(data["units"]),
+                   tuple(float(v) for v in data["speeds"]), waypoints,
                    tuple(float(p["t"]) for p in points),
                    None if data.get("resolution") is None else tuple(map(float, data["resolution"])),
                    None if data.get("base") is None else _pose(data["base"]), world,
@@ -205,7 +209,9 @@ def build_trajectories(compiled, solution: dict, memo, backend, *,
     constraints that have none (a backend that returns no paths)."""
     model = compiled.model
     catalogue = compiled.domain.catalogue.predicates
-    fk = backend if hasattr(backend, "hand_pose_at") else None
+    # Looked up on the class: a backend answering every hook through __getattr__ offers
+    # no forward kinematics.
+    fk = backend if callable(getattr(type(backend), "hand_pose_at", None)) else None
     speeds: dict = {}
     out, notes = [], []
     for spec in model.constraints:
@@ -232,10 +238,11 @@ def build_trajectories(compiled, solution: dict, memo, backend, *,
             times = timestamps(waypoints, limits)
         else:
             base, hand, joints, units = None, None, BASE_JOINTS, ("m", "m", "rad")
+            limits = (desc.base.max_speed, desc.base.max_speed, desc.base.max_turn_rate)
             waypoints = _densify(_unwrap_yaw(verdict.path), step)
             times = timestamps(waypoints, (), (desc.base.max_speed, desc.base.max_turn_rate))
         trajectory = Trajectory(spec.label, spec.step + 1, str(model.steps[spec.step]), robot, hand,
-                                "arm" if arm else "base", tuple(joints), units, waypoints, times,
+                                "arm" if arm else "base", tuple(joints), units, limits, waypoints, times,
                                 verdict.resolution, base, world)
         held = tuple({} for _ in waypoints)
         if fk is not None and world.held:
@@ -282,9 +289,7 @@ def trajectory_document(scene: Scene, trajectories: list[Trajectory], *, backend
     """The trajectory file (docs/trajectories.md): the scene, who planned, and every
     trajectory in skeleton order with the plan's total duration."""
     return {"format": FORMAT, "version": VERSION, "backend": backend, "seed": seed,
-            "duration": round(sum(t.duration for t in trajectories), 6),
-            "timing": "each segment at the speed of its slowest joint (docs/trajectories.md)",
-            "notes": list(notes),
+            "duration": round(sum(t.duration for t in trajectories), 6), "notes": list(notes),
             "scene": scene.model_dump(mode="json", exclude_none=True),
             "trajectories": [t.to_dict() for t in trajectories]}
 
@@ -336,7 +341,6 @@ TRAJECTORY_SCHEMA = {
         "backend": {"type": "string", "description": "The backend that planned the motions"},
         "seed": {"type": "integer"},
         "duration": {"type": "number", "minimum": 0, "description": "Seconds of motion, all trajectories"},
-        "timing": {"type": "string"},
         "notes": {"type": "array", "items": {"type": "string"},
                   "description": "Path constraints the backend kept no path for"},
         "scene": {"type": "object", "description": "The scene the robot moves in (a scene file's content)"},
@@ -346,8 +350,8 @@ TRAJECTORY_SCHEMA = {
         "pose": _POSE,
         "trajectory": {
             "type": "object",
-            "required": ["constraint", "step", "robot", "hand", "kind", "joints", "units", "base", "resolution",
-                         "duration", "world", "waypoints"],
+            "required": ["constraint", "step", "robot", "hand", "kind", "joints", "units", "speeds", "base",
+                         "resolution", "duration", "world", "waypoints"],
             "additionalProperties": False,
             "properties": {
                 "constraint": {"type": "string", "description": "The path constraint's label"},
@@ -359,6 +363,9 @@ TRAJECTORY_SCHEMA = {
                 "joints": {"type": "array", "items": {"type": "string"},
                            "description": "Coordinate names: x, y, yaw for a base; the arm's joints"},
                 "units": {"type": "array", "items": {"enum": ["m", "rad"]}},
+                "speeds": {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0},
+                           "description": "Top speed per coordinate (unit per second) the timestamps use; "
+                                          "a base's x and y share one, for the distance on the floor"},
                 "base": {"oneOf": [{"$ref": "#/$defs/pose"}, {"type": "null"}],
                          "description": "An arm motion's fixed base pose; null for a base motion"},
                 "resolution": {"oneOf": [_NUMBERS, {"type": "null"}],

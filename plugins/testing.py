@@ -321,6 +321,38 @@ class BackendContract:
         assert backend.placeable_base_pose(self.holding(world), robot=ROBOT, obj=OBJ, plane="table1",
                                            base=facing((1.0, 0.0), 0.6, math.pi))
 
+    def test_path_verdicts_carry_their_path_from_start_to_goal(self, backend, world, obj_pose, front, grasp):
+        v = backend.valid_base_path(world, robot=ROBOT, start=Pose(), goal=front)
+        assert v, v.reason
+        if v.path is None:
+            pytest.skip(f"{self.backend_name} returns no paths")
+        assert v.path[0] == pytest.approx((0.0, 0.0, 0.0), abs=1e-6)
+        assert v.path[-1] == pytest.approx((front.xyz[0], front.xyz[1], front.yaw), abs=1e-6)
+        pre = grasp * Pose((0.0, 0.0, -0.1))
+        h = backend.valid_hand_path(world, robot=ROBOT, hand=HAND, base=front, start=TUCK, goal=pre)
+        assert h and len(h.path[0]) == 7 and len(h.resolution) == 7
+        if hasattr(backend, "arm_ik"):
+            assert h.path[0] == pytest.approx(backend.arm_ik(ROBOT, HAND, front, TUCK))
+            assert h.path[-1] == pytest.approx(backend.arm_ik(ROBOT, HAND, front, pre))
+            g = backend.graspable_hand_pose(world, robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose,
+                                            base=front, hand_pose=grasp)
+            assert g.configuration == pytest.approx(backend.arm_ik(ROBOT, HAND, front, grasp))
+
+    def test_proximity_replays_joint_values_without_ik(self, backend, world, front, grasp):
+        if not callable(getattr(type(backend), "proximity", None)) or not hasattr(backend, "arm_ik"):
+            pytest.skip(f"{self.backend_name} offers no proximity or arm_ik")
+        q = backend.arm_ik(ROBOT, HAND, front, grasp)
+        at_grasp = backend.proximity(world, robot=ROBOT, base=front, arms={HAND: q})
+        # The open fingers around box1: close to it, touching nothing.
+        assert at_grasp.penetrations == () and 0.0 < at_grasp.clearance < 0.05
+        inside = backend.proximity(world, robot=ROBOT, base=Pose.from_xy_yaw(1.0, 0.0, math.pi), arms={})
+        assert inside.clearance == 0.0
+        assert any("table1" in (a, b) and (depth is None or depth > 0) for a, b, depth in inside.penetrations)
+        # Held at the grasp, box1 is part of what is measured: 1 mm above the table.
+        carrying = backend.proximity(self.holding(world), robot=ROBOT, base=front, arms={HAND: q})
+        assert carrying.penetrations == () and carrying.clearance < 0.002
+        assert set(carrying.nearest) == {OBJ, "table1"}
+
     # -- determinism --------------------------------------------------------------------
     def queries(self, scene):
         """A fixed list of (hook, world, kwargs) covering every kind of check."""
@@ -552,6 +584,42 @@ class SimulatorContract:
         assert sim.collisions([ROBOT], self_collisions=False) == world
         near = sim.collisions([ROBOT], margin=0.01, self_collisions=False)
         assert set(world) <= set(near) and not set(own) & set(near)
+
+    # -- proximity (replay) -----------------------------------------------------------
+    def test_proximity_measures_clearance_and_contact_depth(self, sim):
+        sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
+        far = sim.proximity([ROBOT], 0.05)
+        assert far.clearance == 0.05 and far.nearest is None and far.penetrations == ()
+        # The base box's +x face 5 mm from the pen's west wall, then 15 mm into it.
+        wall_x = PEN_CENTER[0] - 0.7 - 0.1
+        pair = ("pen_w", f"{ROBOT}/base")
+        sim.set_base(ROBOT, Pose.from_xy_yaw(wall_x - 0.25 - 0.005, PEN_CENTER[1], 0.0))
+        near = sim.proximity([ROBOT], 0.05)
+        assert near.clearance == pytest.approx(0.005, abs=1e-3) and near.nearest == pair
+        assert near.penetrations == ()
+        assert sim.proximity([ROBOT], 0.05, ignore=frozenset({frozenset(pair)})).clearance > 0.006
+        sim.set_base(ROBOT, Pose.from_xy_yaw(wall_x - 0.25 + 0.015, PEN_CENTER[1], 0.0))
+        into = sim.proximity([ROBOT], 0.05)
+        assert into.clearance == 0.0
+        depth = {p[:2]: p[2] for p in into.penetrations}[pair]
+        assert depth is None or depth == pytest.approx(0.015, abs=2e-3)
+
+    def test_proximity_reports_self_contacts_as_collisions_does(self, sim):
+        sim.set_base(ROBOT, Pose.from_xy_yaw(-3.0, -3.0, 0.0))
+        rng = random.Random(5)
+        limits = sim.arm_limits(ROBOT, HAND)
+        mine = f"{ROBOT}/"
+        for _ in range(300):
+            sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in limits])
+            own = [p for p in sim.collisions([ROBOT]) if p[0].startswith(mine) and p[1].startswith(mine)]
+            if own:
+                break
+        else:
+            pytest.fail("no self-colliding configuration")
+        seen = sim.proximity([ROBOT], 0.05)
+        assert seen.clearance == 0.0
+        assert {p[:2] for p in seen.penetrations} >= set(own)
+        assert all(depth is None or depth >= 0.0 for _, _, depth in seen.penetrations)
 
     # -- movable objects --------------------------------------------------------------
     def test_parked_object_touches_nothing(self, sim):

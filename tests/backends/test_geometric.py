@@ -47,7 +47,8 @@ class PlainSimulator(PyBulletSimulator):
 
     single_descent_ik = False
     skips_self_collisions = False
-    set_object_relative = Simulator.set_object_relative   # the protocol's default
+    set_object_relative = Simulator.set_object_relative   # the protocol's defaults
+    proximity = Simulator.proximity
 
     def __init__(self):
         super().__init__()
@@ -154,6 +155,22 @@ def test_a_simulator_without_the_optional_capabilities(scene):
         # IK runs the simulator's own restarts; no query skips self-collisions.
         assert b.sim.ik_calls and all("restarts" not in kw for kw in b.sim.ik_calls)
         assert all("self_collisions" not in kw for kw in b.sim.collision_calls)
+
+
+def test_the_default_proximity_bisects_collisions(scene):
+    """The protocol's proximity, from collisions() alone, finds what PyBullet measures:
+    the clearance to 1/1000 of the horizon, the pairs in contact without their depth."""
+    with PlainBackend(scene, _robots(scene)) as plain, PyBulletBackend(scene, _robots(scene)) as native:
+        world = World(tuple((n, Pose(scene.body_center(n))) for n in scene.objects))
+        obj = Pose(scene.body_center(OBJ))
+        front = facing(obj.xyz[:2], 0.6, math.pi)
+        q = native.arm_ik(ROBOT, HAND, front, obj * side_grasp(math.pi))
+        for base, arms in ((front, {HAND: q}), (Pose.from_xy_yaw(1.0, 0.0, math.pi), {})):
+            a = plain.proximity(world, robot=ROBOT, base=base, arms=arms, horizon=0.05)
+            b = native.proximity(world, robot=ROBOT, base=base, arms=arms, horizon=0.05)
+            assert a.clearance == pytest.approx(b.clearance, abs=1e-4)
+            assert {p[:2] for p in a.penetrations} == {p[:2] for p in b.penetrations}
+            assert all(depth is None for _, _, depth in a.penetrations)
 
 
 def test_a_simulator_class_must_be_a_simulator(scene):

@@ -9,16 +9,16 @@ import sys
 import numpy as np
 import pytest
 
-from skelcsp.pictures.render import (keyframes, load_result, render_domain, render_frames, render_result,
-                                     render_scene, result_poses)
-from skelcsp.backends.pybullet.studio import Canvas, Camera, write_png
+from skelcsp.pictures.render import (keyframes, load_result, render_animation, render_domain, render_frames,
+                                     render_result, render_scene, result_poses)
+from skelcsp.backends.pybullet.studio import Canvas, Camera, write_gif, write_png
 from skelcsp.cli import main
 from skelcsp.compiler import check, compile_skeleton, options_from
 from skelcsp.schemas.errors import SkelcspError
 from skelcsp.plugins import open_backend
 from skelcsp.schemas.load import builtin
 
-from tests.render.png import difference, read_png
+from tests.render.png import difference, read_gif, read_png
 
 EXAMPLES = builtin("examples")
 
@@ -62,6 +62,15 @@ def test_failed_write_leaves_the_old_file_and_no_temp(tmp_path, monkeypatch):
     with pytest.raises(OSError):
         write_png(target, np.zeros((4, 4, 3), np.uint8))
     assert target.read_bytes() == b"old" and [p.name for p in tmp_path.iterdir()] == ["x.png"]
+
+
+def test_gif_round_trip_keeps_frames_and_durations(tmp_path):
+    frames = [np.full((12, 16, 3), c, np.uint8) for c in ((200, 30, 30), (30, 200, 30), (30, 30, 200))]
+    path = write_gif(tmp_path / "a.gif", frames, [0.1, 0.1, 0.5])
+    back, durations = read_gif(path)
+    assert len(back) == 3 and durations == [100, 100, 500]
+    assert all(np.abs(a.astype(int) - b.astype(int)).max() <= 8 for a, b in zip(frames, back))
+    assert [p.name for p in tmp_path.iterdir()] == ["a.gif"]
 
 
 def test_text_is_drawn_and_labels_do_not_overlap():
@@ -207,6 +216,43 @@ def test_frames_one_per_key_pose(solved, tmp_path):
     assert all(i.shape == (240, 320, 3) for i in imgs)
     # every move changes the picture
     assert all(difference(a, b) > 0.001 for a, b in zip(imgs, imgs[1:]))
+
+
+def test_frames_trace_each_motion_from_the_trajectories(solved, tmp_path):
+    compiled, result = solved
+    traced = render_frames(compiled, result, tmp_path / "traced", size=(320, 240))
+    plain = render_frames(compiled, result.to_dict(), tmp_path / "plain", size=(320, 240))
+    assert traced.notes == [] and any("no trajectories" in n for n in plain.notes)
+    from skelcsp.backends.pybullet.studio import PALETTE
+
+    def hand_ink(path) -> int:     # pixels in the colour of hand traces
+        img = read_png(path).astype(int)
+        return int((np.abs(img - PALETTE["ghosts"][1]).max(axis=2) < 40).sum())
+
+    # Frame 2 ends the first arm motion (to Hpre): its trace is drawn.
+    assert traced.frames[2].endswith("Hpre")
+    assert hand_ink(traced.paths[2]) > hand_ink(plain.paths[2]) + 20
+
+
+def test_animation_plays_the_whole_plan(solved, tmp_path):
+    compiled, result = solved
+    info = render_animation(compiled, result, tmp_path / "plan.gif", size=(160, 120), fps=2)
+    frames, durations = read_gif(info.paths[0])
+    total = sum(t.duration for t in result.trajectories)
+    # Every half second of motion and each motion's last state.
+    assert len(frames) == len(info.frames) >= total * 2 + len(result.trajectories) - 1
+    assert all(f.shape == (120, 160, 3) for f in frames) and all(d >= 20 for d in durations)
+    assert difference(frames[0], frames[len(frames) // 2]) > 0.005
+    with pytest.raises(SkelcspError, match="no trajectories"):
+        render_animation(compiled, result.to_dict(), tmp_path / "none.gif", size=(160, 120))
+
+
+def test_domain_view_shows_candidates_rejected_in_search(solved, tmp_path):
+    compiled, result = solved
+    var = next(v for v, rows in result.domains.items() if any(r["status"] == "rejected" for r in rows))
+    info = render_domain(compiled, result, var, tmp_path / "d.png")
+    rejected = [r for r in info.rows if r["status"] == "rejected"]
+    assert rejected and all(": " in r["reason"] for r in rejected)
 
 
 def test_infeasible_result_shows_the_failing_domain(tmp_path):
