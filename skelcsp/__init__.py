@@ -30,6 +30,7 @@ _EXPORTS = {
     "compile_skeleton": "skelcsp.compiler",
     "CompiledProblem": "skelcsp.compiler",
     "Result": "skelcsp.compiler",
+    "Trajectory": "skelcsp.compiler",
     "SolverOptions": "skelcsp.compiler",
     "PRESETS": "skelcsp.compiler",
     "options_from": "skelcsp.compiler",

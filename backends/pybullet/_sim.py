@@ -602,28 +602,33 @@ class PyBulletSimulator(Simulator):
                     found |= trial
         if margin > 0.0 or not self_collisions:
             uids = self._env_uids if sel is None else sorted({u for u, _ in sel[1]} | set(sel[0]))
-            done: set[tuple[int, int]] = set()
-            for ua in uids:
-                owner = self._owner.get(ua)
-                # getClosestPoints costs ~15 us per body pair even far apart: ask only the
-                # bodies whose broadphase boxes come within the margin of this one's.
-                lo, hi = self._aabb(ua)
-                near = {u for u, _ in pb.getOverlappingObjects([v - margin for v in lo], [v + margin for v in hi],
-                                                               physicsClientId=cid) or ()}
-                for ub in sorted(near):
-                    if ub == ua or (owner is not None and self._owner.get(ub) == owner):
-                        continue
-                    if (ub, ua) in done:
-                        continue
-                    done.add((ua, ub))
-                    for pt in pb.getClosestPoints(ua, ub, margin, physicsClientId=cid):
-                        if pt[8] > 0.0 if margin == 0.0 else pt[8] >= margin:
-                            continue
-                        a, b = (pt[1], pt[3]), (pt[2], pt[4])
-                        if sel is not None and not (self._in(a, sel) or self._in(b, sel)):
-                            continue
-                        self._keep(names[a], names[b], ignore, found)
+            for pt, a, b in self._closest_points(uids, margin, sel):
+                if pt[8] > 0.0 if margin == 0.0 else pt[8] >= margin:
+                    continue
+                self._keep(names[a], names[b], ignore, found)
         return sorted(found)
+
+    def _closest_points(self, uids: Sequence[int], distance: float, sel):
+        """``getClosestPoints`` within ``distance`` between each of ``uids`` and every body
+        of another owner, each body pair asked once, as ``(point, (uid, link) a, (uid,
+        link) b)``; with a selection ``sel``, only points on a selected body or link."""
+        pb, cid = self._pb, self._client
+        done: set[tuple[int, int]] = set()
+        for ua in uids:
+            owner = self._owner.get(ua)
+            # getClosestPoints costs ~15 us per body pair even far apart: ask only the
+            # bodies whose broadphase boxes come within the distance of this one's.
+            lo, hi = self._aabb(ua)
+            near = {u for u, _ in pb.getOverlappingObjects([v - distance for v in lo], [v + distance for v in hi],
+                                                           physicsClientId=cid) or ()}
+            for ub in sorted(near):
+                if ub == ua or (owner is not None and self._owner.get(ub) == owner) or (ub, ua) in done:
+                    continue
+                done.add((ua, ub))
+                for pt in pb.getClosestPoints(ua, ub, distance, physicsClientId=cid):
+                    a, b = (pt[1], pt[3]), (pt[2], pt[4])
+                    if sel is None or self._in(a, sel) or self._in(b, sel):
+                        yield pt, a, b
 
     def proximity(self, bodies: Sequence[str], horizon: float,
                   ignore: frozenset[frozenset[str]] = frozenset()) -> Proximity:
@@ -635,29 +640,15 @@ class PyBulletSimulator(Simulator):
         boxes come within the horizon; a robot's own pairs are the contacts of
         :meth:`collisions`, measured by ``getClosestPoints`` on the link pair.
         """
-        pb, cid = self._pb, self._client
         names = self._names
         sel = self._select(bodies)
         nearest: dict[tuple[str, str], float] = {}
         uids = sorted({u for u, _ in sel[1]} | set(sel[0]))
-        done: set[tuple[int, int]] = set()
-        for ua in uids:
-            owner = self._owner.get(ua)
-            lo, hi = self._aabb(ua)
-            near = {u for u, _ in pb.getOverlappingObjects([v - horizon for v in lo], [v + horizon for v in hi],
-                                                           physicsClientId=cid) or ()}
-            for ub in sorted(near):
-                if ub == ua or (owner is not None and self._owner.get(ub) == owner) or (ub, ua) in done:
-                    continue
-                done.add((ua, ub))
-                for pt in pb.getClosestPoints(ua, ub, horizon, physicsClientId=cid):
-                    a, b = (pt[1], pt[3]), (pt[2], pt[4])
-                    if not (self._in(a, sel) or self._in(b, sel)):
-                        continue
-                    kept: set = set()
-                    self._keep(names[a], names[b], ignore, kept)
-                    for pair in kept:
-                        nearest[pair] = min(nearest.get(pair, math.inf), float(pt[8]))
+        for pt, a, b in self._closest_points(uids, horizon, sel):
+            kept: set = set()
+            self._keep(names[a], names[b], ignore, kept)
+            for pair in kept:
+                nearest[pair] = min(nearest.get(pair, math.inf), float(pt[8]))
         depths = {pair: -d for pair, d in nearest.items() if d <= 0.0}
         mine = {self._owner[u] for u in uids if u in self._owner}
         for a, b in self.collisions(bodies, 0.0, ignore):

@@ -72,14 +72,16 @@ def _check(args) -> int:
 
             render_result(compiled, result, args.png, seed=args.seed)
     out = result.to_dict(domains=args.domains)
-    if args.trajectories:
-        document = _write_trajectories(args, compiled, result)
-        if args.json and document is not None:
-            out["trajectories"] = document
+    document = _write_trajectories(args, compiled, result) if args.trajectories else None
     if args.json:
+        if document is not None:
+            out["trajectories"] = document
         print(json.dumps(out, indent=2))
     else:
         print_result(result, args.backend)
+        if document is not None:
+            print(f"\nwrote {args.trajectories}: {len(result.trajectories)} trajectories, "
+                  f"{document['duration']:.1f} s of motion")
     return EXIT_BY_STATUS[result.status]
 
 
@@ -101,9 +103,6 @@ def _write_trajectories(args, compiled, result) -> dict | None:
             f.write("\n")
     except OSError as exc:
         raise SkelcspError(f"cannot write {args.trajectories}: {exc.strerror or exc}") from None
-    if not args.json:
-        print(f"wrote {args.trajectories}: {len(result.trajectories)} trajectories, "
-              f"{document['duration']:.1f} s of motion", file=sys.stderr)
     return document
 
 
@@ -209,6 +208,7 @@ def _print_replay(out: dict, names: list[str]) -> None:
     res = out["resolution"]
     print(f"replayed {len(out['trajectories'])} trajectories on {' and '.join(names)} "
           f"(every {res['m'] * 100:g} cm / {res['deg']:g}°; {', '.join(f'{n} {k} states' for n, k in out['states'].items())})")
+    width = max((len(row["constraint"]) for row in out["trajectories"]), default=0)
     for row in out["trajectories"]:
         cells = []
         for n in names:
@@ -221,7 +221,7 @@ def _print_replay(out: dict, names: list[str]) -> None:
             else:
                 near = f" ({r['nearest'][0]} - {r['nearest'][1]})" if r["nearest"] else ""
                 cells.append(f"{n}: clear {r['clearance'] * 1000:.1f} mm{near}")
-        print(f"  {row['constraint']:<40} {row['kind']:<4} {row['duration']:6.2f} s  " + "   ".join(cells))
+        print(f"  {row['constraint']:<{width}}  {row['kind']:<4} {row['duration']:6.2f} s  " + "   ".join(cells))
     counts = ", ".join(f"{n} {k}" for n, k in out["penetrating"].items())
     print(f"trajectories with penetrations: {counts}; {len(out['disagreements'])} disagree")
 
