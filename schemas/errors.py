@@ -8,10 +8,11 @@ as one :class:`InputError`; the CLI prints them and exits with code 2.
 from __future__ import annotations
 
 import difflib
+import unicodedata
 from dataclasses import dataclass
-from typing import Iterable
+from typing import Any, Iterable
 
-__all__ = ["SkelcspError", "InputError", "PluginError", "Diagnostic", "did_you_mean"]
+__all__ = ["SkelcspError", "InputError", "PluginError", "Diagnostic", "did_you_mean", "printable", "shown"]
 
 
 class SkelcspError(Exception):
@@ -30,15 +31,34 @@ class Diagnostic:
     hint: str = ""
 
     def __str__(self) -> str:
-        where = self.file
+        # One line whatever the input holds: a key or file name with a newline or an
+        # escape sequence in it must not forge another line of the report.
+        where = printable(self.file, 200)
         if self.line is not None:
             where += f":{self.line}"
             if self.column is not None:
                 where += f":{self.column}"
-        text = f"{where}: {self.field + ': ' if self.field else ''}{self.message}"
+        field = printable(self.field, 120)
+        text = f"{where}: {field + ': ' if field else ''}{printable(self.message, 400)}"
         if self.hint:
-            text += f" ({self.hint})"
+            text += f" ({printable(self.hint, 200)})"
         return text
+
+
+def printable(text: str, limit: int | None = None) -> str:
+    """``text`` with control and other unprintable characters escaped (``\\n``,
+    ``\\x1b``), cut to ``limit`` characters with ``...``."""
+    text = "".join(c if c == " " or not unicodedata.category(c).startswith(("C", "Z"))
+                   else repr(c)[1:-1] for c in str(text))
+    if limit is not None and len(text) > limit:
+        text = text[:limit - 3] + "..."
+    return text
+
+
+def shown(value: Any, limit: int = 60) -> str:
+    """``repr(value)`` for a message, cut to ``limit`` characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 class InputError(SkelcspError):
