@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
+import difflib
 import json
 from pathlib import Path
 
-
-from skelcsp.schemas.errors import InputError, Diagnostic
+from skelcsp.schemas.errors import InputError, Diagnostic, printable
 
 __all__ = ["register"]
 
@@ -24,7 +24,15 @@ def register(sub) -> None:
     p.set_defaults(run=_schema)
 
 
+#: The keys that say what a YAML file is, tried in this order.
+_SIGNATURES = (("actions", "domain"), ("predicates", "catalogue"), ("robots", "scene"),
+               ("urdf", "robot"), ("hands", "robot"))
+
+
 def _kind_of(path: Path) -> str:
+    """``domain``, ``catalogue``, ``scene``, ``robot`` or ``skeleton``: by the name's
+    ending, then by the keys; a misspelt key (``robts``) still tells, and validating the
+    file as that kind then names the key and its spelling."""
     if not path.name.endswith((".yaml", ".yml")):
         return "skeleton"
     from skelcsp.schemas.load import load_yaml
@@ -33,9 +41,12 @@ def _kind_of(path: Path) -> str:
     if isinstance(data, list) or (isinstance(data, dict) and "skeleton" in data):
         return "skeleton"
     if isinstance(data, dict):
-        for key, kind in (("actions", "domain"), ("predicates", "catalogue"), ("robots", "scene"),
-                          ("urdf", "robot"), ("hands", "robot")):
+        for key, kind in _SIGNATURES:
             if key in data:
+                return kind
+        keys = [k for k in data if isinstance(k, str)]
+        for key, kind in _SIGNATURES + (("skeleton", "skeleton"),):
+            if difflib.get_close_matches(key, keys, n=1, cutoff=0.75):
                 return kind
     raise InputError([Diagnostic(
         str(path), 1, 1, "", "cannot tell what kind of file this is",
@@ -44,7 +55,7 @@ def _kind_of(path: Path) -> str:
 
 
 def _validate(args) -> int:
-    from skelcsp.compiler import compile_skeleton, load_catalogue, load_domain
+    from skelcsp.compiler import check_scene, compile_skeleton, load_catalogue, load_domain, load_robots
     from skelcsp.schemas import RobotDescription
     from skelcsp.schemas.load import load_scene
 
@@ -52,22 +63,19 @@ def _validate(args) -> int:
     for name in args.files:
         path = Path(name)
         try:
-            kind = _kind_of(path) if path.exists() else "missing"
-            if kind == "missing":
-                raise InputError([Diagnostic(name, None, None, "", "file not found")])
+            kind = _kind_of(path)
             if kind == "domain":
                 load_domain(path)
             elif kind == "catalogue":
                 load_catalogue(path)
             elif kind == "scene":
-                from skelcsp.compiler import check_scene, load_robots
                 scene = load_scene(path)
                 check_scene(scene, load_robots(scene))
             elif kind == "robot":
                 RobotDescription.from_yaml(path)
             else:
                 compile_skeleton(path, scene=args.scene, domain=args.domain)
-            print(f"{name}: ok ({kind})")
+            print(f"{printable(name)}: ok ({kind})")
         except InputError as exc:
             problems += exc.problems
     if problems:
