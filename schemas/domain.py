@@ -13,6 +13,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from skelcsp.schemas.errors import shown
+
 __all__ = ["Atom", "parse_atom", "Catalogue", "PredicateSpec", "Sampler", "Domain",
            "ActionSchema", "Precondition", "TASK_TYPES", "POSE_TYPES"]
 
@@ -41,7 +43,9 @@ class Atom:
         return Atom(self.predicate, tuple(binding.get(a, a) for a in self.args), self.negated)
 
 
-_ATOM = re.compile(r"^\s*(not\s+)?([A-Za-z_][\w-]*)\s*\(\s*(.*?)\s*\)\s*$")
+# Arguments as one greedy group, stripped after the match: a lazy group between
+# optional spaces backtracks quadratically on a long run of spaces.
+_ATOM = re.compile(r"^(not\s+)?([A-Za-z_][\w-]*)\s*\((.*)\)$", re.DOTALL)
 _NAME = re.compile(r"^[A-Za-z_][\w-]*$")
 
 
@@ -51,13 +55,13 @@ def parse_atom(text: str) -> Atom:
     >>> parse_atom("robotAt(robot, baseLoc0)")
     Atom(predicate='robotAt', args=('robot', 'baseLoc0'), negated=False)
     """
-    m = _ATOM.match(text)
+    m = _ATOM.match(text.strip())
     if not m:
-        raise ValueError(f"expected 'predicate(arg, ...)', got {text!r}")
+        raise ValueError(f"expected 'predicate(arg, ...)', got {shown(text)}")
     args = tuple(a.strip() for a in m.group(3).split(",")) if m.group(3).strip() else ()
-    bad = [a for a in args if not _NAME.match(a)]
+    bad = [a for a in args if not _NAME.fullmatch(a)]
     if bad:
-        raise ValueError(f"bad argument name {bad[0]!r} in {text!r}")
+        raise ValueError(f"bad argument name {shown(bad[0])} in {shown(text)}")
     return Atom(m.group(2), args, bool(m.group(1)))
 
 

@@ -12,7 +12,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
+from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean, shown
+from skelcsp.schemas.limits import MAX_STEPS
 from skelcsp.schemas._yaml import load_yaml, read_text
 
 __all__ = ["Step", "Skeleton", "load_skeleton", "parse_plan_text"]
@@ -42,7 +43,9 @@ class Skeleton:
 
 
 _PAREN = re.compile(r"^\(\s*([^()\s]+)((?:\s+[^()\s]+)*)\s*\)$")
-_CALL = re.compile(r"^([A-Za-z_][\w-]*)\s*\(\s*(.*?)\s*\)$")
+# No lazy group between optional spaces: on a long run of spaces that backtracks
+# quadratically. The arguments are stripped after the match.
+_CALL = re.compile(r"^([A-Za-z_][\w-]*)\s*\((.*)\)$", re.DOTALL)
 _NAME = re.compile(r"^[A-Za-z_][\w.-]*$")
 
 
@@ -55,25 +58,35 @@ def _parse_step(text: str, file: str, line: int | None, column: int | None, fiel
         m = _CALL.match(text)
         if not m:
             raise InputError([Diagnostic(file, line, column, field,
-                                      f"cannot read action {text!r}",
+                                      f"cannot read action {shown(text)}",
                                       "write '(action arg ...)' or 'Action(arg, ...)'")])
         action = m.group(1)
         args = tuple(a.strip() for a in m.group(2).split(",")) if m.group(2).strip() else ()
-    bad = [a for a in (action, *args) if not _NAME.match(a)]
+    bad = [a for a in (action, *args) if not _NAME.fullmatch(a)]
     if bad:
-        raise InputError([Diagnostic(file, line, column, field, f"bad name {bad[0]!r} in {text!r}")])
+        raise InputError([Diagnostic(file, line, column, field, f"bad name {shown(bad[0])} in {shown(text)}")])
     return Step(action, args, file, line, column)
+
+
+def _too_long(file: str, line: int | None, column: int | None) -> InputError:
+    return InputError([Diagnostic(file, line, column, f"step {MAX_STEPS + 1}",
+                                  f"a skeleton may have at most {MAX_STEPS} actions", "see docs/limits.md")])
 
 
 def parse_plan_text(text: str, file: str = "<plan>") -> Skeleton:
     """Fast Downward plan text: ``(a b c)`` per line, ``;`` starts a comment."""
     steps, problems = [], []
+    count = 0
     for number, raw in enumerate(text.splitlines(), start=1):
         body = raw.split(";", 1)[0].strip()
         if not body:
             continue
+        count += 1
+        column = raw.index(body[0]) + 1
+        if count > MAX_STEPS:
+            raise _too_long(file, number, column)
         try:
-            steps.append(_parse_step(body, file, number, raw.index(body[0]) + 1, f"step {len(steps) + 1}"))
+            steps.append(_parse_step(body, file, number, column, f"step {count}"))
         except InputError as exc:
             problems += exc.problems
     if problems:
@@ -93,11 +106,13 @@ def load_skeleton(path: str | Path, text: str | None = None) -> Skeleton:
     if isinstance(data, dict):
         unknown = [k for k in data if k != "skeleton"]
         if unknown:
-            raise InputError([located.problem((k,), f"unknown key {k!r}", did_you_mean(k, ["skeleton"]))
+            raise InputError([located.problem((k,), f"unknown key {shown(k)}", did_you_mean(k, ["skeleton"]))
                               for k in unknown])
         data, prefix = data.get("skeleton"), ("skeleton",)
     if not isinstance(data, list) or not data:
         raise InputError([located.problem(prefix, "expected a non-empty list of actions")])
+    if len(data) > MAX_STEPS:
+        raise _too_long(file, *(located.where(prefix + (MAX_STEPS,)) or (None, None)))
     steps, problems = [], []
     for i, item in enumerate(data):
         loc = prefix + (i,)
@@ -109,7 +124,7 @@ def load_skeleton(path: str | Path, text: str | None = None) -> Skeleton:
             elif isinstance(item, dict):
                 extra = [k for k in item if k not in ("action", "args")]
                 if extra:
-                    problems += [located.problem(loc + (k,), f"unknown key {k!r}", did_you_mean(k, ["action", "args"]))
+                    problems += [located.problem(loc + (k,), f"unknown key {shown(k)}", did_you_mean(k, ["action", "args"]))
                                  for k in extra]
                     continue
                 if not isinstance(item.get("action"), str):
