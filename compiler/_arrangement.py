@@ -9,7 +9,8 @@ rectangle, a cylinder a disc, a table its top) plus height intervals:
 * a movable object rests on the floor, on a plane's top or on another body's top (its
   bottom within :data:`REST_TOLERANCE` above it), and no part of it overhangs the edge of
   the plane it stands on;
-* no movable object overlaps another object, an obstacle or a table top;
+* no movable object overlaps another object, an obstacle or a table top; an obstacle
+  standing ``on`` a plane does not overhang its edge; no two tables overlap;
 * a robot's base footprint (the robot description's ``base.size``) overlaps no table,
   obstacle, object or other robot: the robot stands on the floor and reaches up, so
   anything above its footprint is in its way.
@@ -135,6 +136,19 @@ def scene_problems(scene: Scene, robots: dict[str, RobotDescription]) -> list[Di
             hint = ("move it inside the plane's top" if "overhangs" in message
                     else "give `on: <plane>` with `xy`: its height then follows from the plane")
             problems.append(scene.diagnostic(solid.loc, message, hint))
+    for solid in obstacles:
+        on = scene.obstacles[solid.name].on
+        table = next((t for t in tables if t.name == on), None)
+        over = _overhang(solid.footprint, table.footprint) if table is not None else 0.0
+        if over > OVERLAP_TOLERANCE:
+            problems.append(scene.diagnostic(solid.loc, f"obstacle {solid.name} overhangs the edge of {on} "
+                                             f"by {over:.3f} m", "move it inside the plane's top"))
+    for i, a in enumerate(tables):
+        for b in tables[i + 1:]:
+            depth = _penetration(a.footprint, b.footprint)
+            if depth > OVERLAP_TOLERANCE:
+                problems.append(scene.diagnostic(b.loc, f"table {b.name} overlaps table {a.name} by {depth:.3f} m",
+                                                 "two tables cannot stand in one place; move one"))
     bodies = objects + obstacles
     for i, a in enumerate(objects):
         for b in bodies[i + 1:]:

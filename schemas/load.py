@@ -15,6 +15,7 @@ from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas._validate import validate
 from skelcsp.schemas._yaml import Located, load_yaml
 from skelcsp.schemas.domain import POSE_TYPES, Catalogue, Domain, parse_atom
+from skelcsp.schemas.limits import MAX_CANDIDATES
 from skelcsp.schemas.scene import Scene
 
 __all__ = ["load_catalogue", "load_domain", "load_scene", "load_json", "builtin", "LoadedDomain",
@@ -138,6 +139,14 @@ def _check_domain(loaded: LoadedDomain) -> list[Diagnostic]:
                         problems.append(located.problem(
                             ploc, f"{arg!r} is neither a parameter nor bound by a state precondition",
                             did_you_mean(arg, state_bound)))
+        for i, pre in enumerate(action.preconditions):
+            for j, d in enumerate(pre.during_atoms):
+                for arg in d.args:
+                    if arg not in state_bound:
+                        problems.append(located.problem(
+                            aloc + ("preconditions", i, "during", j),
+                            f"{arg!r} is neither a parameter nor bound by a state precondition",
+                            did_you_mean(arg, state_bound)))
         for i, text in enumerate(action.effects):
             eloc = aloc + ("effects", i)
             atom = parse_atom(text)
@@ -164,6 +173,10 @@ def load_scene(path: str | Path | None = None) -> Scene:
                 problems.append(located.problem((group, name, "pose_ref"), "obstacles do not move and take no pose_ref"))
             if group == "obstacles" and body.grasp is not None:
                 problems.append(located.problem((group, name, "grasp"), "obstacles are not grasped and take no grasp"))
+            if group == "objects" and body.grasp is not None and scene.sampling.too_many(scene.grasp(name)):
+                problems.append(located.problem(
+                    (group, name, "grasp"), f"at most {MAX_CANDIDATES} candidates per variable; these give "
+                    f"more: {', '.join(scene.sampling.too_many(scene.grasp(name)))}", "see docs/limits.md"))
     groups = {"robots": scene.robots, "planes": scene.planes, "objects": scene.objects, "obstacles": scene.obstacles}
     seen: dict[str, str] = {}
     for group, items in groups.items():

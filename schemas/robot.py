@@ -21,13 +21,15 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from skelcsp.schemas._types import Angle, Coordinate, Length, Name
 from skelcsp.schemas.geometry import Pose
 
 __all__ = ["RobotDescription", "HandDescription", "UrdfSource", "BaseDescription", "ToolFrame"]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # Every number finite; lengths and angles within the bounds of schemas/limits.py.
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class UrdfSource(_Strict):
@@ -50,15 +52,15 @@ class BaseDescription(_Strict):
     the URDF's own base, its root placed at the base pose."""
 
     type: Literal["holonomic"] = "holonomic"
-    size: tuple[float, float, float] = Field(
+    size: tuple[Length, Length, Length] = Field(
         description="Collision box of the base: x, y, z. With urdf_is_base no box is built: "
         "the size of the footprint, for drawings and for how far a turn of the base sweeps")
-    mount: tuple[float, float, float] = Field(
+    mount: tuple[Coordinate, Coordinate, Coordinate] = Field(
         description="Position of the URDF root (arm base) in the base frame; base frame is on the floor. "
         "With urdf_is_base usually [0, 0, 0]: the URDF root is the footprint on the floor")
-    mount_yaw: float = 0.0
+    mount_yaw: Angle = 0.0
     urdf_is_base: bool = Field(False, description="True when the URDF already contains the mobile base")
-    reach_origin: tuple[float, float, float] | None = Field(
+    reach_origin: tuple[Coordinate, Coordinate, Coordinate] | None = Field(
         None, description="Point of the base frame that reach_radius is measured from "
         "(default: the mount). A URDF that is its own base mounts at the floor: give its shoulders")
     max_speed: float = Field(0.5, gt=0, description="Top speed of the base on the floor, m/s: "
@@ -71,8 +73,8 @@ class ToolFrame(_Strict):
     """A fixed transform from a link's frame to the grasp frame: translation ``xyz`` (m),
     then rotation ``rpy`` (rad; URDF's convention: R = Rz(yaw) Ry(pitch) Rx(roll))."""
 
-    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    xyz: tuple[Coordinate, Coordinate, Coordinate] = (0.0, 0.0, 0.0)
+    rpy: tuple[Angle, Angle, Angle] = (0.0, 0.0, 0.0)
 
     def matrix(self) -> list[list[float]]:
         """The transform as an exact 4x4 matrix (a :class:`Pose` rounds its quaternion to
@@ -99,7 +101,7 @@ class HandDescription(_Strict):
         "the fingertips)")
     finger_joints: tuple[str, ...] = ()
     finger_open: tuple[float, ...] = Field((), description="Finger joint values when open")
-    opening: float = Field(gt=0, description="Largest object width the open gripper takes, m")
+    opening: Length = Field(description="Largest object width the open gripper takes, m")
     gripper_links: tuple[str, ...] = Field(
         (), description="Links allowed to touch the object being grasped or held")
     tuck: tuple[float, ...] = Field(description="Arm configuration for base moves")
@@ -113,8 +115,8 @@ class RobotDescription(_Strict):
     name: str
     urdf: UrdfSource
     base: BaseDescription
-    hands: dict[str, HandDescription] = Field(min_length=1)
-    reach_radius: float = Field(gt=0, description="Arm reach from the mount, m")
+    hands: dict[Name, HandDescription] = Field(min_length=1)
+    reach_radius: Length = Field(description="Arm reach from the mount, m")
     fixed_joints: dict[str, float] = Field(
         default_factory=dict, description="Joints held at a value (torso, the other arm, ...)")
     allowed_collisions: tuple[tuple[str, str], ...] = Field(

@@ -1,6 +1,7 @@
 """The scene file: robots, support planes, movable objects, obstacles, and sampling.
 
-Lengths are metres, angles radians, ``xy``/``xyz`` are world coordinates. A table is a
+Lengths are metres, angles radians, ``xy``/``xyz`` are world coordinates. Every number is
+finite and within the bounds of :mod:`skelcsp.schemas.limits` (docs/limits.md). A table is a
 *plane*: a box top at ``height`` with four legs, all collision geometry (a table model
 whose legs are visual only would let a base drive under it). An object either stands ``on`` a
 plane at ``xy`` (its z follows from the plane and its size) or is placed at ``xyz``.
@@ -13,29 +14,39 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, model_validator
 from pydantic.json_schema import SkipJsonSchema
 
+from skelcsp.schemas._types import Angle, Coordinate, Fraction, Height, Length, Name
 from skelcsp.schemas._validate import validate
 from skelcsp.schemas._yaml import Located, _dotted
 from skelcsp.schemas.errors import Diagnostic
 from skelcsp.schemas.geometry import resting_height
+from skelcsp.schemas.limits import (MAX_BODIES, MAX_CANDIDATES, MAX_GRID, MAX_HAND_OFFSET, MAX_OFFSETS,
+                                    MAX_PLANES, MAX_RING_ANGLES, MAX_RING_DISTANCE, MAX_ROBOTS, MIN_LENGTH,
+                                    WORLD_HALF_WIDTH, WORLD_HEIGHT)
 
 __all__ = ["Scene", "RobotInScene", "HandInScene", "Plane", "Body", "Sampling", "Grasp", "Ring", "BackOff",
            "Lift", "Grid", "SAMPLING_PRESETS"]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+#: A hand's offset from the object it is sampled around (a ring distance, a back-off), m.
+_Offset = Annotated[float, Field(ge=0, le=MAX_HAND_OFFSET)]
+#: A height or depth relative to the object (a grasp height, a lift), m.
+_Rise = Annotated[float, Field(ge=-MAX_HAND_OFFSET, le=MAX_HAND_OFFSET)]
 
 
 class HandInScene(_Strict):
-    pose_ref: str = Field("Hinit", description="Pose reference of the hand's initial (tucked) pose")
+    pose_ref: Name = Field("Hinit", description="Pose reference of the hand's initial (tucked) pose")
 
 
 class RobotInScene(_Strict):
-    plugin: str = Field(description="Robot plugin name, from the skelcsp.robots entry points")
-    base: tuple[float, float, float] = Field(
+    plugin: str = Field(max_length=100, description="Robot plugin name, from the skelcsp.robots entry points")
+    base: tuple[Coordinate, Coordinate, Angle] = Field(
         (0.0, 0.0, 0.0), description="Initial base pose: x, y, yaw")
-    pose_ref: str = Field("Binit", description="Pose reference of the initial base pose")
-    hands: dict[str, HandInScene] = Field(
+    pose_ref: Name = Field("Binit", description="Pose reference of the initial base pose")
+    hands: dict[Name, HandInScene] = Field(
         default_factory=dict,
         description="Hands used by skeletons, by the robot description's hand names; "
         "omitted hands get the default initial pose reference")
@@ -44,12 +55,19 @@ class RobotInScene(_Strict):
 class Plane(_Strict):
     """A table: a box top of ``size`` (x, y) whose upper surface is at ``height``."""
 
-    center: tuple[float, float]
-    size: tuple[float, float]
-    height: float = Field(gt=0)
-    yaw: float = 0.0
-    thickness: float = Field(0.04, gt=0)
+    center: tuple[Coordinate, Coordinate]
+    size: tuple[Length, Length]
+    height: float = Field(ge=MIN_LENGTH, le=WORLD_HEIGHT)
+    yaw: Angle = 0.0
+    thickness: Length = 0.04
     legs: bool = True
+
+    @model_validator(mode="after")
+    def _top_above_floor(self) -> "Plane":
+        if self.thickness > self.height:
+            raise ValueError(f"the top ({self.thickness:g} m thick) reaches below the floor at "
+                             f"height {self.height:g} m; make `thickness` at most `height`")
+        return self
 
 
 # -- sampling (equations 1-4 of the paper) --------------------------------------------
@@ -63,8 +81,12 @@ def _gone(message: str):
 class Ring(_Strict):
     """Base poses on rings around a target, facing it (equation 1): m distances x n angles."""
 
-    distances: tuple[float, ...] = Field(min_length=1)
-    angles: int = Field(ge=1)
+    distances: tuple[Annotated[float, Field(gt=0, le=MAX_RING_DISTANCE)], ...] = Field(
+        min_length=1, max_length=MAX_OFFSETS)
+    angles: int = Field(ge=1, le=MAX_RING_ANGLES)
+
+    def count(self) -> int:
+        return len(self.distances) * self.angles
 
 
 class Grasp(_Strict):
@@ -78,17 +100,26 @@ class Grasp(_Strict):
 
     types: tuple[Literal["side", "top"], ...] = Field(
         ("side",), min_length=1, description="Which grasps: side (horizontal approach) and/or top")
-    angles: int = Field(4, ge=1, description="Cylinders: approach directions of side grasps around "
+    angles: int = Field(4, ge=1, le=MAX_RING_ANGLES, description="Cylinders: approach directions of side grasps around "
                         "the axis, closing directions of top grasps over half a turn")
     rolls: Literal[1, 2] = Field(2, description="1: side grasps keep the hand's x axis up; 2: each "
                                  "candidate also rolled 180 degrees about its approach")
-    distances: tuple[float, ...] = Field(
-        (0.0,), min_length=1, description="Side grasps: the grasp point's distance from the "
-        "object's centre towards the hand, m")
-    heights: tuple[float, ...] = Field(
-        (0.0,), min_length=1, description="Side grasps: the grasp point's height above the object's centre, m")
-    depths: tuple[float, ...] = Field(
-        (0.02,), min_length=1, description="Top grasps: the grasp point's depth below the object's top, m")
+    distances: tuple[_Offset, ...] = Field(
+        (0.0,), min_length=1, max_length=MAX_OFFSETS, description="Side grasps: the grasp point's distance "
+        "from the object's centre towards the hand, m")
+    heights: tuple[_Rise, ...] = Field(
+        (0.0,), min_length=1, max_length=MAX_OFFSETS,
+        description="Side grasps: the grasp point's height above the object's centre, m")
+    depths: tuple[_Rise, ...] = Field(
+        (0.02,), min_length=1, max_length=MAX_OFFSETS,
+        description="Top grasps: the grasp point's depth below the object's top, m")
+
+    def count(self) -> int:
+        """At most how many grasps these settings give an object (a box has 4 side faces
+        and 2 face pairs from above, a cylinder ``angles`` directions)."""
+        side = max(4, self.angles) * self.rolls * len(self.distances) * len(self.heights)
+        top = max(2, self.angles) * self.rolls * len(self.depths)
+        return side * ("side" in self.types) + top * ("top" in self.types)
 
 
 _FOLLOWS_GRASP = ("hand poses derived from grasps follow the `grasp` settings "
@@ -99,23 +130,23 @@ class BackOff(_Strict):
     """Pre-grasp and retract poses: each grasp (place) candidate backed off along its
     approach by each of ``distances``."""
 
-    distances: tuple[float, ...] = Field(min_length=1)
+    distances: tuple[_Offset, ...] = Field(min_length=1, max_length=MAX_OFFSETS)
     angles: _gone(_FOLLOWS_GRASP) = None
 
 
 class Lift(_Strict):
     """Post-grasp and lower poses: each grasp (place) candidate raised by each of ``heights``."""
 
-    heights: tuple[float, ...] = Field(min_length=1)
+    heights: tuple[_Rise, ...] = Field(min_length=1, max_length=MAX_OFFSETS)
     angles: _gone(_FOLLOWS_GRASP) = None
 
 
 class Grid(_Strict):
     """Object placements on a padded plane (equation 4): rows x columns."""
 
-    rows: int = Field(ge=1)
-    columns: int = Field(ge=1)
-    padding: float = Field(0.1, ge=0)
+    rows: int = Field(ge=1, le=MAX_GRID)
+    columns: int = Field(ge=1, le=MAX_GRID)
+    padding: float = Field(0.1, ge=0, le=WORLD_HALF_WIDTH)
 
 
 class Sampling(_Strict):
@@ -140,6 +171,26 @@ class Sampling(_Strict):
         replace the preset's."""
         base = SAMPLING_PRESETS[self.preset][sampler]
         return _merged(base, getattr(self, sampler))
+
+    def too_many(self, grasp: Grasp | None = None) -> list[str]:
+        """``"sampler count"`` for each sampler giving a variable more than
+        :data:`MAX_CANDIDATES` candidates, with ``grasp`` (default: ``self``'s) for the
+        hand poses derived from grasps."""
+        grasps = (grasp or self.resolved("grasp")).count()
+        counts = {"base_reach": self.resolved("base_reach").count(), "base_place": self.resolved("base_place").count(),
+                  "placement": self.resolved("placement").rows * self.resolved("placement").columns,
+                  "grasp": grasps}
+        for sampler, extra in (("pregrasp", "distances"), ("retract", "distances"),
+                               ("postgrasp", "heights"), ("lower", "heights")):
+            counts[sampler] = grasps * len(getattr(self.resolved(sampler), extra))
+        return [f"{s} {n}" for s, n in counts.items() if n > MAX_CANDIDATES]
+
+    @model_validator(mode="after")
+    def _bounded(self) -> "Sampling":
+        many = self.too_many()
+        if many:
+            raise ValueError(f"at most {MAX_CANDIDATES} candidates per variable; these give more: {', '.join(many)}")
+        return self
 
 
 def _merged(base: BaseModel, own: BaseModel | None) -> BaseModel:
@@ -171,14 +222,14 @@ class Body(_Strict):
     """A box (size x, y, z) or a cylinder (size diameter, height)."""
 
     shape: Literal["box", "cylinder"] = "box"
-    size: tuple[float, ...]
-    on: str | None = Field(None, description="Plane this body stands on (then give xy)")
-    xy: tuple[float, float] | None = None
-    xyz: tuple[float, float, float] | None = None
-    yaw: float = 0.0
-    pose_ref: str | None = Field(None, description="Pose reference of the initial pose "
-                                 "(movable objects only; default Oinit_<name>)")
-    color: tuple[float, float, float, float] | None = None
+    size: tuple[Length, ...] = Field(max_length=3)
+    on: Name | None = Field(None, description="Plane this body stands on (then give xy)")
+    xy: tuple[Coordinate, Coordinate] | None = None
+    xyz: tuple[Coordinate, Coordinate, Height] | None = None
+    yaw: Angle = 0.0
+    pose_ref: Name | None = Field(None, description="Pose reference of the initial pose "
+                                  "(movable objects only; default Oinit_<name>)")
+    color: tuple[Fraction, Fraction, Fraction, Fraction] | None = None
     grasp: Grasp | None = Field(None, description="Movable objects: grasp settings of this object, "
                                 "replacing those of `sampling.grasp` key by key")
 
@@ -188,8 +239,6 @@ class Body(_Strict):
         if len(self.size) != want:
             raise ValueError(f"a {self.shape} takes {want} sizes "
                              f"({'x, y, z' if want == 3 else 'diameter, height'}), got {len(self.size)}")
-        if any(s <= 0 for s in self.size):
-            raise ValueError("sizes must be positive")
         if (self.on is None) == (self.xyz is None):
             raise ValueError("give either `on: <plane>` with `xy`, or `xyz`")
         if self.on is not None and self.xy is None:
@@ -209,10 +258,12 @@ class Body(_Strict):
 class Scene(_Strict):
     """A whole scene file."""
 
-    robots: dict[str, RobotInScene] = Field(min_length=1)
-    planes: dict[str, Plane] = Field(default_factory=dict)
-    objects: dict[str, Body] = Field(default_factory=dict, description="Movable objects")
-    obstacles: dict[str, Body] = Field(default_factory=dict, description="Fixed obstacles")
+    robots: dict[Name, RobotInScene] = Field(min_length=1, max_length=MAX_ROBOTS)
+    planes: dict[Name, Plane] = Field(default_factory=dict, max_length=MAX_PLANES)
+    objects: dict[Name, Body] = Field(default_factory=dict, max_length=MAX_BODIES,
+                                      description="Movable objects")
+    obstacles: dict[Name, Body] = Field(default_factory=dict, max_length=MAX_BODIES,
+                                        description="Fixed obstacles")
     sampling: Sampling = Field(default_factory=Sampling)
     _source: Located | None = PrivateAttr(None)
 
