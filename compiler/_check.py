@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Hashable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+from skelcsp.compiler._constraints import PredicateConstraint
 from skelcsp.compiler._explain import explain
 from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._problem import CompiledProblem
 from skelcsp.compiler._result import Result, describe_bindings, describe_domains, describe_failure
 from skelcsp.compiler._solver import SolverOptions
 from skelcsp.compiler._trajectory import build_trajectories, hand_configurations
+from skelcsp.schemas import deadline
 
 __all__ = ["check", "Progress"]
 
@@ -39,9 +41,19 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     A feasible result keeps what proved it: the trajectories of its path constraints
     (:attr:`Result.trajectories`) and, in each hand-pose binding, the arm configuration
     the IK chose (``bindings[var]["configuration"]``), both read from the verdicts the
-    search was given."""
+    search was given.
+
+    Within a :func:`skelcsp.schemas.deadline.limit` (a command's ``--timeout``) the search
+    gets at most what is left of it."""
+    left = deadline.remaining()
+    if left is not None and (options.timeout is None or left < options.timeout):
+        options = replace(options, timeout=left)
     rejected: list = []
     problem, memo = compiled.csp(backend, options, rejected=rejected)
+    if not compiled.model.variables:
+        # python-constraint returns None for a Problem without variables, never asking
+        # the solver: such a skeleton holds if each of its constraints does.
+        return _without_variables(compiled, memo, backend)
     solver = problem.getSolver()
     start = time.perf_counter()
     if progress is not None:
@@ -55,14 +67,7 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     report = solver.report
     seconds = time.perf_counter() - start
     model = compiled.model
-    stats = {
-        "pose_checks": memo.calls["pose"], "path_checks": memo.calls["path"],
-        "cache_hits": memo.hits, "backtracks": report.backtracks, "nodes": report.nodes,
-        "seconds": round(seconds, 4),
-        "seconds_by_kind": {k: round(v, 4) for k, v in sorted(memo.seconds.items())},
-        "variables": len(model.variables), "constraints": len(model.constraints),
-        "path_constraints": sum(c.kind == "path" for c in model.constraints),
-    }
+    stats = _stats(memo, model, seconds, report.nodes, report.backtracks)
     if solution is not None:
         result = Result("feasible", describe_bindings(solution, model), list(report.order), stats)
         result.solution = dict(solution)
@@ -74,11 +79,45 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
             compiled, solution, memo, backend.backend if isinstance(backend, VerdictMemo) else backend)
         return result
     if report.status == "timeout":
-        result = Result("timeout", {}, list(report.order), stats,
-                        f"no answer within the {options.timeout} s timeout", [])
+        result = Result("timeout", {}, list(report.order), stats, _timeout_reason(options.timeout, seconds), [])
     else:
         reason, details = explain(report, model)
         result = Result("infeasible", {}, list(report.order), stats, reason, details)
         result.failure = describe_failure(report, model)
     result.domains = describe_domains(report, model, {}, rejected)
+    return result
+
+
+def _stats(memo, model, seconds: float, nodes: int, backtracks: int) -> dict:
+    return {
+        "pose_checks": memo.calls["pose"], "path_checks": memo.calls["path"],
+        "cache_hits": memo.hits, "backtracks": backtracks, "nodes": nodes,
+        "seconds": round(seconds, 4),
+        "seconds_by_kind": {k: round(v, 4) for k, v in sorted(memo.seconds.items())},
+        "variables": len(model.variables), "constraints": len(model.constraints),
+        "path_constraints": sum(c.kind == "path" for c in model.constraints),
+    }
+
+
+def _timeout_reason(timeout: float, seconds: float) -> str:
+    if deadline.seconds() is None:
+        return f"no answer within the {timeout} s timeout"
+    return (f"no answer within the {deadline.seconds():g} s time limit ({seconds:.2f} s of search "
+            f"after {deadline.elapsed() - seconds:.2f} s of reading, sampling and starting the backend)")
+
+
+def _without_variables(compiled: CompiledProblem, memo, backend) -> Result:
+    """Each constraint checked once on the initial poses."""
+    model = compiled.model
+    start = time.perf_counter()
+    for spec in model.constraints:
+        constraint = PredicateConstraint(spec, model, memo)
+        verdict = constraint.evaluate({})
+        if not verdict.holds:
+            stats = _stats(memo, model, time.perf_counter() - start, 0, 0)
+            return Result("infeasible", {}, [], stats, f"{constraint.name} fails on the initial poses",
+                          [f"{spec.predicate}: {verdict.reason}"])
+    result = Result("feasible", {}, [], _stats(memo, model, time.perf_counter() - start, 0, 0))
+    result.trajectories, result.notes = build_trajectories(
+        compiled, {}, memo, backend.backend if isinstance(backend, VerdictMemo) else backend)
     return result

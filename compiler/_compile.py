@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from skelcsp.backends.protocol import TUCK
+from skelcsp.schemas import deadline
 from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas.geometry import Pose
 from skelcsp.compiler._sampling import GRASP_SAMPLERS, PoseCandidate, sample
@@ -160,6 +161,7 @@ class _Builder:
     # -- the run ----------------------------------------------------------------------------
     def run(self) -> CSPModel:
         for i, step in enumerate(self.skeleton.steps):
+            deadline.check("compiling the skeleton")
             before = len(self.problems)
             self._step(i, step)
             # After a broken step the state is unknown: later steps get their names and
@@ -281,6 +283,7 @@ class _Builder:
             samples = self.catalogue[c.predicate].samples
             if samples is None:
                 continue
+            deadline.check("sampling domains")
             ref = c.args[samples.arg][1]
             var = self.variables.get(ref)
             if var is None or var.defined_by is not None:
@@ -363,7 +366,11 @@ class _Builder:
     def _empty_hint(self, var: Variable) -> str:
         c = self.constraints[var.defined_by]
         if var.sampler == "placement":
-            return "check the plane size against the placement padding"
+            name = self._task_arg(c, "plane")
+            plane, padding = self.scene.planes[name], self.scene.sampling.resolved("placement").padding
+            return (f"plane {name} of the scene ({plane.size[0]:g} x {plane.size[1]:g} m) leaves no room inside "
+                    f"the placement padding ({padding:g} m on each side): enlarge planes.{name}.size or lower "
+                    "sampling.placement.padding")
         if var.sampler in GRASP_SAMPLERS:
             obj, hand, opening = self._task_arg(c, "object"), self._task_arg(c, "hand"), self._opening(c)
             grasp = self.scene.grasp(obj)

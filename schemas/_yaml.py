@@ -23,6 +23,7 @@ from typing import Any
 
 import yaml
 
+from skelcsp.schemas import deadline
 from skelcsp.schemas.errors import InputError, Diagnostic, shown
 from skelcsp.schemas.limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_VALUES
 
@@ -228,6 +229,7 @@ def load_yaml(path: str | Path, text: str | None = None) -> Located:
     """Parse one YAML file; a syntax error, duplicate key or a file beyond the limits of
     :mod:`skelcsp.schemas.limits` raises :class:`InputError`."""
     file = str(path)
+    deadline.check(f"reading {file}")
     if text is None:
         text = read_text(path)
     elif len(text) > MAX_FILE_BYTES:
