@@ -38,7 +38,7 @@ MAX_ANGLE = 2 * math.pi
 # -- counts ---------------------------------------------------------------------------
 MAX_ROBOTS = 8
 MAX_PLANES = 200
-#: Objects and obstacles together.
+#: Objects of a scene, and obstacles.
 MAX_BODIES = 1000
 #: Actions of one skeleton.
 MAX_STEPS = 200

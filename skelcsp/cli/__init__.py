@@ -1,23 +1,40 @@
 """The ``skelcsp`` command: one module per command group, each with ``register(sub)``.
 
-Exit codes: 0 feasible (or success), 1 infeasible, 2 bad input, 3 timeout. Command modules
-import their heavy dependencies lazily, so ``skelcsp --help`` starts fast.
+Exit codes: 0 feasible (or success), 1 infeasible, 2 bad input, 3 timeout, 70 an internal
+error (a bug of skelcsp's), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM). Whatever
+the input, the command ends with one of them and a message, never a traceback; set
+``SKELCSP_DEBUG=1`` to see the traceback of an internal error. Command modules import
+their heavy dependencies lazily, so ``skelcsp --help`` starts fast.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
+import signal
 import sys
+import threading
+import time
+import traceback
 
-from skelcsp.cli._common import EXIT_INPUT
-from skelcsp.schemas.errors import InputError, PluginError, SkelcspError
+from skelcsp.cli._common import (EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_TERMINATED,
+                                 EXIT_TIMEOUT)
+from skelcsp.schemas import deadline
+from skelcsp.schemas.errors import InputError, PluginError, SkelcspError, printable
 
 __all__ = ["main"]
 
 _COMMAND_MODULES = ["skelcsp.cli.check", "skelcsp.cli.files", "skelcsp.cli.plugins", "skelcsp.cli.render",
                     "skelcsp.cli.plan", "skelcsp.cli.bench", "skelcsp.cli.batch"]
+
+ISSUES = "the skelcsp issue tracker"
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every ``finally`` and every handler that stops
+    child processes on KeyboardInterrupt (bench's workers) runs."""
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -29,11 +46,31 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+@contextlib.contextmanager
+def _sigterm_raises():
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def terminate(signum, frame):
+        raise _Terminated()
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the ``skelcsp`` command line; returns the exit code."""
+    started = time.monotonic()
     args = _parser().parse_args(argv)
+    # --timeout of check, verify and render covers the whole command from here.
+    seconds = getattr(args, "timeout", None) if getattr(args, "timeout_covers_command", False) else None
     try:
-        return args.run(args)
+        with _sigterm_raises(), deadline.limit(seconds, start=started):
+            return args.run(args)
     except BrokenPipeError:
         # `skelcsp ... | head` closed the pipe: not an error of ours. Point stdout at
         # devnull so the interpreter's final flush does not raise again.
@@ -45,6 +82,21 @@ def main(argv: list[str] | None = None) -> int:
         for problem in exc.problems:
             print(f"  {problem}", file=sys.stderr)
         return EXIT_INPUT
+    except deadline.DeadlineExceeded as exc:
+        print(f"skelcsp: timeout: {printable(exc)}", file=sys.stderr)
+        return EXIT_TIMEOUT
     except (PluginError, SkelcspError) as exc:
-        print(f"skelcsp: {exc}", file=sys.stderr)
+        print(f"skelcsp: {printable(exc)}", file=sys.stderr)
         return EXIT_INPUT
+    except _Terminated:
+        print("skelcsp: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
+    except KeyboardInterrupt:
+        print("skelcsp: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:   # a bug of ours, whatever the input: say so in one line
+        if os.environ.get("SKELCSP_DEBUG"):
+            traceback.print_exc()
+        print(f"skelcsp: internal error: {type(exc).__name__}: {printable(exc, 300)} (please report it "
+              f"with the command line at {ISSUES}; SKELCSP_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL

@@ -3,21 +3,69 @@
 from __future__ import annotations
 
 import argparse
+import math
 
-__all__ = ["EXIT_OK", "EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_TIMEOUT", "EXIT_BY_STATUS",
-           "add_inputs", "add_solver", "solver_options", "add_backend_options", "backend_options",
-           "print_result"]
+from skelcsp.schemas.limits import MAX_TIMEOUT
+
+__all__ = ["EXIT_OK", "EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_TIMEOUT", "EXIT_INTERNAL",
+           "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_BY_STATUS", "add_inputs", "add_solver",
+           "add_timeout", "file_name", "seconds", "count", "solver_options", "add_backend_options",
+           "backend_options", "print_result"]
 
 #: 0 feasible (or success), 1 infeasible, 2 bad input, 3 timeout.
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_TIMEOUT = 0, 1, 2, 3
+#: A bug of skelcsp's (sysexits' EX_SOFTWARE), Ctrl-C and SIGTERM (128 + the signal).
+EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_TERMINATED = 70, 130, 143
 EXIT_BY_STATUS = {"feasible": EXIT_OK, "infeasible": EXIT_INFEASIBLE, "timeout": EXIT_TIMEOUT}
 
 
+# -- argument types: argparse turns their ArgumentTypeError into usage and exit 2 --------
+def file_name(text: str) -> str:
+    """A file argument: an empty name would otherwise mean the built-in file."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a file name, got an empty one")
+    return text
+
+
+def seconds(text: str) -> float:
+    """A positive, finite number of seconds, at most a day."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (0 < value <= MAX_TIMEOUT):
+        raise argparse.ArgumentTypeError(
+            f"expected a number of seconds greater than 0 and at most {MAX_TIMEOUT:g}, got {text!r}")
+    return value
+
+
+def count(low: int, high: int):
+    """An integer argument within [low, high]."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"expected a whole number from {low} to {high}, got {text!r}")
+        return value
+    return parse
+
+
 def add_inputs(p: argparse.ArgumentParser) -> None:
-    p.add_argument("skeleton", nargs="?", help="skeleton file: YAML or Fast Downward plan text "
-                   "(default: the built-in Table 2 example, schemas/data/examples/table2.yaml)")
-    p.add_argument("--scene", help="scene YAML (default: the built-in example scene)")
-    p.add_argument("--domain", help="domain YAML (default: the built-in pick-and-place domain)")
+    p.add_argument("skeleton", nargs="?", type=file_name, help="skeleton file: YAML or Fast Downward "
+                   "plan text (default: the built-in Table 2 example, schemas/data/examples/table2.yaml)")
+    p.add_argument("--scene", type=file_name, help="scene YAML (default: the built-in example scene)")
+    p.add_argument("--domain", type=file_name, help="domain YAML (default: the built-in pick-and-place domain)")
+
+
+def add_timeout(p: argparse.ArgumentParser, what: str = "the whole command") -> None:
+    """``--timeout``: wall-clock seconds for the whole command (reading, sampling, starting
+    the backend, solving), from the moment it starts; a timeout exits 3."""
+    p.add_argument("--timeout", type=seconds, default=None,
+                   help=f"time limit for {what}, seconds (reading, sampling, starting the backend "
+                   "and solving; exit 3 when it runs out)")
+    p.set_defaults(timeout_covers_command=True)
 
 
 def add_solver(p: argparse.ArgumentParser) -> None:

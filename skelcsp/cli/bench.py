@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 import sys
 import time
 
-from skelcsp.cli._common import EXIT_INFEASIBLE as EXIT_FAILED, EXIT_INPUT, EXIT_OK
+from skelcsp.cli._common import EXIT_INFEASIBLE as EXIT_FAILED, EXIT_INPUT, EXIT_OK, count, seconds
 from skelcsp.evaluation import (DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, OBSTACLES, QUICK, SKELETONS,
                                 build_plan, code_state, dedup_configs, describe, make_report, render_table,
                                 run_plan, select_cells, write_plots, write_scenes)
@@ -64,11 +63,7 @@ def _bench(args) -> int:
     figures = tuple(int(f) for f in _choices(args.figures, FIGURES, "--figures", FIGURES))
     seeds = _seeds(args.seeds, QUICK["seeds"] if quick else DEFAULT_SEEDS)
     timeout = args.timeout if args.timeout is not None else (QUICK["timeout"] if quick else DEFAULT_TIMEOUT)
-    if not (timeout > 0 and math.isfinite(timeout)):
-        raise _BadInput(f"bad --timeout {args.timeout!r}: expected a positive number of seconds")
     jobs = args.jobs if args.jobs is not None else max(1, min(2, os.cpu_count() or 1))
-    if jobs < 1:
-        raise _BadInput(f"bad --jobs {args.jobs}: expected at least 1")
     if args.plots:
         # Checked now, not after half an hour of runs.
         try:
@@ -106,12 +101,9 @@ def _bench(args) -> int:
                     "quick": quick, "figures": list(figures)}
         code_before = code_state()
         start = time.perf_counter()
-        try:
-            with Progress(len(plan), describe=describe, unit="run") as progress:
-                records = run_plan(plan, args.backend, timeout, jobs, progress)
-        except KeyboardInterrupt:
-            print("\nskelcsp bench: interrupted", file=sys.stderr)
-            return 130
+        # Ctrl-C and SIGTERM stop every worker in run_plan, then exit 130 / 143 in main.
+        with Progress(len(plan), describe=describe, unit="run") as progress:
+            records = run_plan(plan, args.backend, timeout, jobs, progress)
         wall = time.perf_counter() - start
     report = make_report(records, cells, configs, canonical, figures, settings, wall)
     if args.load:   # the machine and code of the run, not of this re-rendering
@@ -161,9 +153,9 @@ def register(subparsers) -> None:
     p.add_argument("--obstacles", help="comma-separated subset of O1,O2,O3")
     p.add_argument("--figures", help="comma-separated subset of 9,10,11,12,13 (default: all)")
     p.add_argument("--seeds", help=f"comma-separated seeds (default: {','.join(map(str, DEFAULT_SEEDS))})")
-    p.add_argument("--timeout", type=float, help=f"search time limit per run, seconds (default {DEFAULT_TIMEOUT:g})")
+    p.add_argument("--timeout", type=seconds, help=f"search time limit per run, seconds (default {DEFAULT_TIMEOUT:g})")
     p.add_argument("--backend", default="pybullet", help="geometry backend (default: pybullet)")
-    p.add_argument("--jobs", type=int, help="runs at a time (default: 2, or 1 on a single core)")
+    p.add_argument("--jobs", type=count(1, 64), help="runs at a time (default: 2, or 1 on a single core)")
     p.add_argument("--json", action="store_true", help="print the whole report as JSON only")
     p.add_argument("--plots", metavar="DIR", help="write figure9.png ... figure13.png (needs matplotlib)")
     p.add_argument("--save", metavar="FILE", help="also write the JSON report to FILE")

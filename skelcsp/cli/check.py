@@ -7,8 +7,9 @@ import math
 
 from skelcsp.backends.stdio import stdout_to_stderr
 from skelcsp.cli._common import (EXIT_BY_STATUS, EXIT_INFEASIBLE, EXIT_OK, EXIT_TIMEOUT, add_backend_options,
-                                 add_inputs, add_solver, backend_options, print_result, solver_options)
+                                 add_inputs, add_solver, add_timeout, backend_options, print_result, solver_options)
 from skelcsp.cli._progress import progress_line
+from skelcsp.schemas import deadline
 
 __all__ = ["register"]
 
@@ -19,7 +20,7 @@ def register(sub) -> None:
     add_inputs(p)
     p.add_argument("--backend", default="pybullet", help="geometry backend (default: pybullet)")
     p.add_argument("--seed", type=int, default=0, help="seed of every sampler and planner")
-    p.add_argument("--timeout", type=float, default=None, help="search time limit, seconds")
+    add_timeout(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON only")
     p.add_argument("--domains", action="store_true",
                    help="with --json: include every candidate and what preprocessing removed")
@@ -44,7 +45,7 @@ def register(sub) -> None:
                    help="with --replay: largest step between replayed states, metres and degrees "
                    "(default: 0.01,1)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--timeout", type=float, default=None)
+    add_timeout(p)
     p.add_argument("--json", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     add_backend_options(p)
@@ -63,6 +64,7 @@ def _check(args) -> int:
 
     options, extra = solver_options(args), backend_options(args)
     compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
+    deadline.check("starting the backend")
     with stdout_to_stderr(args.json):
         with open_backend(args.backend, compiled.scene, compiled.model.robots, seed=args.seed,
                           **extra) as backend, progress_line(args.quiet) as progress:
@@ -117,6 +119,7 @@ def _verify(args) -> int:
 
     options, extra = solver_options(args), backend_options(args)
     compiled = compile_skeleton(args.skeleton, scene=args.scene, domain=args.domain)
+    deadline.check("starting the backends")
     with stdout_to_stderr(args.json), contextlib.ExitStack() as stack:
         backends = {name: stack.enter_context(open_backend(name, compiled.scene, compiled.model.robots,
                                                            seed=args.seed, **extra))

@@ -11,10 +11,9 @@ import argparse
 import json
 import sys
 
-from skelcsp.cli._common import (EXIT_BY_STATUS, add_backend_options, add_solver, backend_options, print_result,
-                                 solver_options)
+from skelcsp.cli._common import (EXIT_BY_STATUS, add_backend_options, add_solver, backend_options, count,
+                                 file_name, print_result, seconds, solver_options)
 from skelcsp.backends.stdio import stdout_to_stderr
-from skelcsp.schemas.errors import InputError, Diagnostic
 
 __all__ = ["register"]
 
@@ -25,19 +24,19 @@ def register(subparsers) -> None:
         "plan", help="solve a PDDL task problem and check each plan until one is motion-feasible",
         description="Solve DOMAIN + PROBLEM with Fast Downward, check the plan's motion feasibility, "
         "and when it fails, teach the planner why and plan again.")
-    p.add_argument("domain", help="PDDL domain (e.g. schemas/data/pddl/pick-place.pddl)")
-    p.add_argument("problem", help="PDDL problem")
-    p.add_argument("--scene", help="scene YAML (default: the built-in example scene)")
-    p.add_argument("--mapping", help="PDDL-to-YAML mapping (default: <domain>.mapping.yaml next to DOMAIN)")
+    p.add_argument("domain", type=file_name, help="PDDL domain (e.g. schemas/data/pddl/pick-place.pddl)")
+    p.add_argument("problem", type=file_name, help="PDDL problem")
+    p.add_argument("--scene", type=file_name, help="scene YAML (default: the built-in example scene)")
+    p.add_argument("--mapping", type=file_name, help="PDDL-to-YAML mapping (default: <domain>.mapping.yaml next to DOMAIN)")
     p.add_argument("--backend", default="pybullet", help="geometry backend (default: pybullet)")
     p.add_argument("--seed", type=int, default=0, help="seed of every sampler and planner")
-    p.add_argument("--max-plans", type=int, default=5, metavar="K",
+    p.add_argument("--max-plans", type=count(1, 1000), default=5, metavar="K",
                    help="check at most K plans (default: 5)")
     p.add_argument("--planner", default="fast-downward-opt", choices=["fast-downward-opt", "fast-downward"],
                    help="Fast Downward configuration: cost-optimal A* (default) or LAMA's first, "
                    "satisficing plan")
-    p.add_argument("--planner-timeout", type=float, default=None, help="time limit per planner call, seconds")
-    p.add_argument("--timeout", type=float, default=None, help="time limit per motion check, seconds")
+    p.add_argument("--planner-timeout", type=seconds, default=None, help="time limit per planner call, seconds")
+    p.add_argument("--timeout", type=seconds, default=None, help="time limit per motion check, seconds")
     p.add_argument("--json", action="store_true", help="print the result as JSON only")
     add_backend_options(p)
     add_solver(p)
@@ -50,8 +49,6 @@ def run(args: argparse.Namespace) -> int:
 
     # Before any file is read: without the extra nothing else can be said.
     require_planning()
-    if args.max_plans < 1:
-        raise InputError([Diagnostic("--max-plans", None, None, "", f"expected at least 1, got {args.max_plans}")])
     from skelcsp.tamp import plan_and_check
 
     with stdout_to_stderr(args.json):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import sys
 
-from skelcsp.cli._common import add_inputs
+from skelcsp.cli._common import add_inputs, add_timeout
 from skelcsp.pictures.render import (RenderInfo, check_size, file_safe, load_result, render_animation,
                                      render_domain, render_frames, render_result, render_scene, result_poses,
                                      skeleton_variable)
@@ -39,7 +39,7 @@ def register(subparsers) -> None:
                    "(default: -70,45; 65 elevation for base-pose domains)")
     p.add_argument("--seed", type=int, default=0, help="seed of the check and of the IK the arms are "
                    "drawn with: the one the result was checked with (default: 0)")
-    p.add_argument("--timeout", type=float, default=None, help="search time limit when solving, seconds")
+    add_timeout(p)
     p.set_defaults(run=_run)
 
 
