@@ -13,13 +13,13 @@ from pathlib import Path
 
 from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas._validate import validate
-from skelcsp.schemas._yaml import Located, load_yaml
+from skelcsp.schemas._yaml import Located, load_yaml, read_text
 from skelcsp.schemas.domain import POSE_TYPES, Catalogue, Domain, parse_atom
 from skelcsp.schemas.limits import MAX_CANDIDATES
 from skelcsp.schemas.scene import Scene
 
 __all__ = ["load_catalogue", "load_domain", "load_scene", "load_json", "builtin", "LoadedDomain",
-           "load_yaml", "Located", "validate"]
+           "load_yaml", "read_text", "Located", "validate"]
 
 
 def builtin(name: str) -> Path:
@@ -209,13 +209,15 @@ def load_json(path: str | Path, hint: str):
     """The content of a JSON file skelcsp wrote (a result, a trajectory file); an
     InputError naming the file (and the line of a syntax error) with ``hint`` when it is
     missing or not JSON."""
-    path = Path(path)
     name = str(path)
-    if not path.is_file():
-        raise InputError([Diagnostic(name, None, None, "", "file not found", hint)])
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        text = read_text(path)   # bounded; missing, special and non-UTF-8 files refused
+    except InputError as exc:
+        raise InputError([Diagnostic(p.file, p.line, p.column, p.field, p.message, p.hint or hint)
+                          for p in exc.problems]) from None
+    try:
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError([Diagnostic(name, exc.lineno, exc.colno, "", f"not JSON: {exc.msg}", hint)]) from None
-    except UnicodeDecodeError:
-        raise InputError([Diagnostic(name, None, None, "", "not a text file", hint)]) from None
+    except RecursionError:
+        raise InputError([Diagnostic(name, None, None, "", "JSON nested too deep", hint)]) from None

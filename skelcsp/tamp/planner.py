@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from skelcsp.schemas.errors import InputError, PluginError, Diagnostic, SkelcspError, did_you_mean
+from skelcsp.schemas.load import read_text
 from skelcsp.tamp.mapping import PddlText
 
 __all__ = ["Task", "PlanOutcome", "require_planning", "PLANNERS", "EXTRA_HINT"]
@@ -212,7 +213,17 @@ class Task:
                 raise PluginError(f"no planner {planner!r} ({exc}); expected one of "
                                   f"{', '.join(PLANNERS)}: {EXTRA_HINT}") from None
             with engine:
-                result = engine.solve(self.up, timeout=timeout)
+                try:
+                    result = engine.solve(self.up, timeout=timeout)
+                except BaseException:
+                    # Fast Downward runs in a session of its own, out of reach of Ctrl-C
+                    # and of a SIGTERM to this process: stop it before leaving.
+                    process = getattr(engine, "_process", None)
+                    if process is not None:
+                        from unified_planning.engines.pddl_planner import terminate_process
+
+                        terminate_process(process)
+                    raise
         seconds = time.perf_counter() - start
         text = "\n".join(m.message for m in (result.log_messages or []))
         status = result.status
@@ -229,10 +240,4 @@ class Task:
 
 
 def _read(path: str | Path) -> PddlText:
-    file = str(path)
-    try:
-        return PddlText(file, Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError([Diagnostic(file, None, None, "", "file not found")]) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError([Diagnostic(file, None, None, "", f"cannot read file: {exc}")]) from None
+    return PddlText(str(path), read_text(path))
