@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from skelcsp.schemas.errors import InputError, Diagnostic, SkelcspError, did_you_mean
+from skelcsp.schemas.limits import WORLD_HALF_WIDTH
 
 __all__ = ["render_scene", "render_result", "render_domain", "render_frames", "render_animation",
            "RenderInfo", "Keyframe", "keyframes", "load_result", "result_poses", "check_size",
@@ -95,7 +96,8 @@ def _checked_result(data, name: str) -> dict:
     for ref, b in bindings.items():
         if not _pose_ok(b):
             problems.append(Diagnostic(name, None, None, f"bindings.{ref}",
-                                    "expected {\"xyz\": [x, y, z], \"quat\": [x, y, z, w], ...}", hint))
+                                    "expected {\"xyz\": [x, y, z] within the world, \"quat\": "
+                                    "[x, y, z, w] of length 1, ...}", hint))
     domains = data.get("domains", {})
     if not isinstance(domains, dict) or not all(isinstance(v, list) for v in domains.values()):
         problems.append(Diagnostic(name, None, None, "domains", "expected variable -> list of candidates", hint))
@@ -111,9 +113,11 @@ def _pose_ok(b) -> bool:
         return False
     xyz, quat = b.get("xyz"), b.get("quat")
     try:
+        # A result holds unit quaternions to 6 digits; hypot neither under- nor overflows.
         return (len(xyz) == 3 and len(quat) == 4 and all(math.isfinite(float(v)) for v in [*xyz, *quat])
-                and any(float(v) != 0 for v in quat))
-    except (TypeError, ValueError):
+                and all(abs(float(v)) <= WORLD_HALF_WIDTH for v in xyz)
+                and abs(math.hypot(*map(float, quat)) - 1.0) <= 1e-3)
+    except (TypeError, ValueError, OverflowError):
         return False
 
 
