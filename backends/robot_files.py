@@ -13,6 +13,7 @@ installs its robots under ``<site-packages>/cmeel.prefix/share/example-robot-dat
 from __future__ import annotations
 
 import importlib.util
+import os
 import re
 import xml.etree.ElementTree as ET
 from importlib import metadata
@@ -77,7 +78,8 @@ def _locate(source: UrdfSource, path: str, relative_to: str | None) -> tuple[Pat
         roots = data_roots(source.package)
         if not roots:
             raise FileNotFoundError(f"package {source.package!r} (holding {path}) is not installed")
-        root = next((r for r in roots if (r / path).is_file()), None)
+        # os.path.isfile: False, not OSError, for a name too long to exist.
+        root = next((r for r in roots if os.path.isfile(r / path)), None)
         if root is None:
             raise FileNotFoundError(f"{path} not found in package {source.package!r} "
                                     f"(looked in {', '.join(map(str, roots))})")
@@ -85,7 +87,7 @@ def _locate(source: UrdfSource, path: str, relative_to: str | None) -> tuple[Pat
     found = Path(path)
     if not found.is_absolute() and relative_to:
         found = Path(relative_to).parent / found
-    if not found.is_file():
+    if not os.path.isfile(found):
         raise FileNotFoundError(f"{found} not found")
     return found.resolve(), found.parent.resolve()
 
@@ -139,7 +141,7 @@ def collision_meshes(urdf: Path, package_dirs: dict[str, Path]):
 def missing_meshes(urdf: Path, package_dirs: dict[str, Path]) -> list[tuple[str, str]]:
     """(link, filename) of the collision meshes of a URDF file that are not on disk."""
     return [(link, fn) for link, fn, path in collision_meshes(urdf, package_dirs)
-            if path is None or not path.is_file()]
+            if path is None or not os.path.isfile(path)]
 
 
 def srdf_pairs(path: Path) -> list[tuple[str, str]]:

@@ -8,6 +8,7 @@ misspelt one.
 from __future__ import annotations
 
 import json
+import os
 from importlib.resources import files
 from pathlib import Path
 
@@ -69,7 +70,7 @@ def load_domain(path: str | Path | None = None) -> LoadedDomain:
     located = load_yaml(path)
     domain = validate(Domain, located)
     cat_path = (path.parent / domain.catalogue) if not Path(domain.catalogue).is_absolute() else Path(domain.catalogue)
-    if not cat_path.exists() and domain.catalogue == "predicates.yaml":
+    if not os.path.exists(cat_path) and domain.catalogue == "predicates.yaml":
         cat_path = builtin("predicates.yaml")
     try:
         catalogue, cat_located = load_catalogue(cat_path)

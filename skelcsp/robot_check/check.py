@@ -19,6 +19,7 @@ Every problem is one line naming the hand, joint or link to fix.
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 import xml.etree.ElementTree as ET
@@ -58,7 +59,7 @@ def _load(name: str, report: Report):
     from skelcsp.schemas.robot import RobotDescription
 
     path = Path(name)
-    if name.endswith((".yaml", ".yml")) or (path.is_file() and name not in available("skelcsp.robots")):
+    if name.endswith((".yaml", ".yml")) or (os.path.isfile(path) and name not in available("skelcsp.robots")):
         try:
             return RobotDescription.from_yaml(path), f"file {path}"
         except InputError as exc:

@@ -13,6 +13,7 @@ domain and problem. Every problem names file, line and the names involved.
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -153,7 +154,7 @@ def load_mapping(path: str | Path) -> LoadedMapping:
         domain_path = Path(mapping.domain)
         if not domain_path.is_absolute():
             domain_path = Path(located.file).parent / domain_path
-        if not domain_path.exists():
+        if not os.path.exists(domain_path):   # False, not OSError, for a name too long
             raise InputError([located.problem(("domain",), f"YAML domain {str(domain_path)!r} not found")])
     domain = load_domain(domain_path)
     for ptype, ttype in mapping.types.items():

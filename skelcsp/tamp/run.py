@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from skelcsp.schemas.errors import InputError, Diagnostic
+from skelcsp.schemas.load import read_text
 
 __all__ = ["plan_and_check"]
 
@@ -27,11 +29,17 @@ def plan_and_check(domain: str | Path, problem: str | Path, *, scene: str | Path
     from skelcsp.tamp.planner import Task, require_planning
 
     require_planning()
-    missing = [Diagnostic(str(f), None, None, "", "file not found") for f in (domain, problem) if not Path(f).is_file()]
-    if missing:
-        raise InputError(missing)
+    problems = []
+    for f in (domain, problem):   # both told at once, before the planner is imported
+        try:
+            read_text(f)
+        except InputError as exc:
+            problems += exc.problems
+    if problems:
+        raise InputError(problems)
     mapping_path = Path(mapping) if mapping else default_mapping_path(domain)
-    if not mapping and not mapping_path.exists():
+    # os.path.exists is False for a name too long to exist; Path.exists raises.
+    if not mapping and not os.path.exists(mapping_path):
         raise InputError([Diagnostic(str(mapping_path), None, None, "", "no mapping file next to the PDDL domain",
                                   "write one (see schemas/data/pddl/pick-place.mapping.yaml) or pass --mapping")])
     loaded = load_mapping(mapping_path)
