@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from skelcsp.schemas.errors import InputError, Diagnostic, SkelcspError, did_you_mean
-from skelcsp.schemas.limits import WORLD_HALF_WIDTH
+from skelcsp.schemas.result import check_result
 
 __all__ = ["render_scene", "render_result", "render_domain", "render_frames", "render_animation",
            "RenderInfo", "Keyframe", "keyframes", "load_result", "result_poses", "check_size",
@@ -77,53 +77,12 @@ def load_result(path: str | Path) -> dict:
 
     data = load_json(path, "give the output of `skelcsp check --json` (save one with "
                            "`skelcsp check --json > result.json`)")
-    return _checked_result(data, str(path))
-
-
-def _checked_result(data, name: str) -> dict:
-    hint = "give the output of `skelcsp check --json`"
-    if not isinstance(data, dict):
-        raise InputError([Diagnostic(name, None, None, "", f"a result is a JSON object, not {type(data).__name__}", hint)])
-    problems = []
-    status = data.get("status")
-    if status not in ("feasible", "infeasible", "timeout"):
-        problems.append(Diagnostic(name, None, None, "status",
-                                f"expected feasible, infeasible or timeout, got {status!r}", hint))
-    bindings = data.get("bindings", {})
-    if not isinstance(bindings, dict):
-        problems.append(Diagnostic(name, None, None, "bindings", "expected an object of pose references", hint))
-        bindings = {}
-    for ref, b in bindings.items():
-        if not _pose_ok(b):
-            problems.append(Diagnostic(name, None, None, f"bindings.{ref}",
-                                    "expected {\"xyz\": [x, y, z] within the world, \"quat\": "
-                                    "[x, y, z, w] of length 1, ...}", hint))
-    domains = data.get("domains", {})
-    if not isinstance(domains, dict) or not all(isinstance(v, list) for v in domains.values()):
-        problems.append(Diagnostic(name, None, None, "domains", "expected variable -> list of candidates", hint))
-    if status == "feasible" and not bindings:
-        problems.append(Diagnostic(name, None, None, "bindings", "a feasible result binds its pose references", hint))
-    if problems:
-        raise InputError(problems)
-    return data
-
-
-def _pose_ok(b) -> bool:
-    if not isinstance(b, dict):
-        return False
-    xyz, quat = b.get("xyz"), b.get("quat")
-    try:
-        # A result holds unit quaternions to 6 digits; hypot neither under- nor overflows.
-        return (len(xyz) == 3 and len(quat) == 4 and all(math.isfinite(float(v)) for v in [*xyz, *quat])
-                and all(abs(float(v)) <= WORLD_HALF_WIDTH for v in xyz)
-                and abs(math.hypot(*map(float, quat)) - 1.0) <= 1e-3)
-    except (TypeError, ValueError, OverflowError):
-        return False
+    return check_result(data, str(path))
 
 
 def _as_dict(result) -> dict:
     if isinstance(result, dict):
-        return _checked_result(result, "<result>")
+        return check_result(result, "<result>")
     return result.to_dict(domains=True)
 
 
@@ -319,7 +278,7 @@ def _configurations(data: dict, poses: dict) -> dict:
     known = {}
     for ref, binding in (data.get("bindings") or {}).items():
         config = binding.get("configuration") if isinstance(binding, dict) else None
-        if not isinstance(config, dict) or not _pose_ok(binding):
+        if not isinstance(config, dict):   # the result was checked: a configuration is well formed
             continue
         base = next((p for r, p in poses.items() if r.lower() == str(config.get("base", "")).lower()), None)
         joints = config.get("joints")
