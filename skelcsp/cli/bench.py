@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from skelcsp.cli._common import EXIT_INFEASIBLE as EXIT_FAILED, EXIT_INPUT, EXIT_OK, count, seconds
+from skelcsp.cli._common import EXIT_INFEASIBLE as EXIT_FAILED, EXIT_INPUT, EXIT_OK, count, file_name, seconds
 from skelcsp.evaluation import (DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, OBSTACLES, QUICK, SKELETONS,
                                 build_plan, code_state, dedup_configs, describe, make_report, render_table,
                                 run_plan, select_cells, write_plots, write_scenes)
@@ -157,8 +157,8 @@ def register(subparsers) -> None:
     p.add_argument("--backend", default="pybullet", help="geometry backend (default: pybullet)")
     p.add_argument("--jobs", type=count(1, 64), help="runs at a time (default: 2, or 1 on a single core)")
     p.add_argument("--json", action="store_true", help="print the whole report as JSON only")
-    p.add_argument("--plots", metavar="DIR", help="write figure9.png ... figure13.png (needs matplotlib)")
-    p.add_argument("--save", metavar="FILE", help="also write the JSON report to FILE")
-    p.add_argument("--load", metavar="FILE", help="re-render a saved JSON report instead of running")
-    p.add_argument("--scenes", metavar="DIR", help="write the generated scenes as YAML to DIR")
+    p.add_argument("--plots", type=file_name, metavar="DIR", help="write figure9.png ... figure13.png (needs matplotlib)")
+    p.add_argument("--save", type=file_name, metavar="FILE", help="also write the JSON report to FILE")
+    p.add_argument("--load", type=file_name, metavar="FILE", help="re-render a saved JSON report instead of running")
+    p.add_argument("--scenes", type=file_name, metavar="DIR", help="write the generated scenes as YAML to DIR")
     p.set_defaults(run=_cmd_bench)

@@ -7,7 +7,8 @@ import math
 
 from skelcsp.backends.stdio import stdout_to_stderr
 from skelcsp.cli._common import (EXIT_BY_STATUS, EXIT_INFEASIBLE, EXIT_OK, EXIT_TIMEOUT, add_backend_options,
-                                 add_inputs, add_solver, add_timeout, backend_options, print_result, solver_options)
+                                 add_inputs, add_solver, add_timeout, backend_options, file_name, print_result,
+                                 solver_options)
 from skelcsp.cli._progress import progress_line
 from skelcsp.schemas import deadline
 
@@ -24,9 +25,9 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON only")
     p.add_argument("--domains", action="store_true",
                    help="with --json: include every candidate and what preprocessing removed")
-    p.add_argument("--png", metavar="FILE", help="also draw the result (see `skelcsp render`)")
-    p.add_argument("--trajectories", metavar="FILE", help="write the motion of every path constraint, "
-                   "timed, to FILE (docs/trajectories.md); with --json the result carries it too")
+    p.add_argument("--png", metavar="FILE", type=file_name, help="also draw the result (see `skelcsp render`)")
+    p.add_argument("--trajectories", metavar="FILE", type=file_name, help="write the motion of every path "
+                   "constraint, timed, to FILE (docs/trajectories.md); with --json the result carries it too")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     add_backend_options(p)
     add_solver(p)

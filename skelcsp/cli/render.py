@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import sys
 
-from skelcsp.cli._common import add_inputs, add_timeout
+from skelcsp.cli._common import add_inputs, add_timeout, file_name
 from skelcsp.pictures.render import (RenderInfo, check_size, file_safe, load_result, render_animation,
                                      render_domain, render_frames, render_result, render_scene, result_poses,
                                      skeleton_variable)
@@ -23,16 +23,16 @@ def register(subparsers) -> None:
         "VAR: the candidates of one variable. --frames DIR: one picture per key pose. "
         "--animate GIF: the whole plan in motion.")
     add_inputs(p)
-    p.add_argument("--out", help="PNG to write (default: scene.png, result.png or domain-VAR.png)")
+    p.add_argument("--out", type=file_name, help="PNG to write (default: scene.png, result.png or domain-VAR.png)")
     p.add_argument("--size", default="640x480", help="picture size WIDTHxHEIGHT (default: 640x480)")
     p.add_argument("--legend", action="store_true", help="name every body in the picture")
-    p.add_argument("--result", help="a saved `skelcsp check --json` result to draw (not solved again)")
+    p.add_argument("--result", type=file_name, help="a saved `skelcsp check --json` result to draw (not solved again)")
     p.add_argument("--domain-view", metavar="VAR", help="draw the candidates of variable VAR, kept and "
                    "removed, and list them numbered with the removal reasons")
-    p.add_argument("--frames", metavar="DIR", help="write one PNG per key pose, in skeleton order, to DIR, "
-                   "each with the trace of the motion that led there")
-    p.add_argument("--animate", metavar="GIF", help="write an animation of the whole plan, played from "
-                   "its trajectories, to GIF")
+    p.add_argument("--frames", metavar="DIR", type=file_name, help="write one PNG per key pose, in skeleton "
+                   "order, to DIR, each with the trace of the motion that led there")
+    p.add_argument("--animate", metavar="GIF", type=file_name, help="write an animation of the whole plan, "
+                   "played from its trajectories, to GIF")
     p.add_argument("--fps", type=float, default=10.0, help="with --animate: pictures per second of motion "
                    "(default: 10)")
     p.add_argument("--camera", metavar="AZ,EL", help="view direction: azimuth and elevation in degrees "
