@@ -145,7 +145,7 @@ class _Walk:
         except (ValueError, OverflowError, yaml.YAMLError) as exc:
             # A timestamp may name a 30th of February; int() refuses too many digits.
             why = getattr(exc, "problem", None) or str(exc)
-            if node.tag.endswith(":int"):
+            if node.tag.endswith(":int") and len(node.value) > sys.get_int_max_str_digits():
                 why = f"an integer may have at most {sys.get_int_max_str_digits()} digits"
             raise self.at(node, loc, f"cannot read the value {shown(node.value)}: {why}") from None
 
@@ -248,6 +248,12 @@ def load_yaml(path: str | Path, text: str | None = None) -> Located:
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
         raise InputError([Diagnostic(file, line, col, "", f"YAML syntax error: {exc.problem or exc}")]) from None
+    except yaml.reader.ReaderError as exc:   # a character YAML does not allow, such as NUL
+        line = text.count("\n", 0, exc.position) + 1
+        column = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        char = exc.character if isinstance(exc.character, str) else chr(exc.character)
+        raise InputError([Diagnostic(file, line, column, "", f"character {char!r} is not allowed in YAML",
+                                     "remove control characters")]) from None
     except yaml.YAMLError as exc:
         raise InputError([Diagnostic(file, None, None, "", f"YAML error: {exc}")]) from None
     if walk.problems:
