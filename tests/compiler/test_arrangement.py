@@ -98,3 +98,24 @@ def test_two_robots_starting_on_top_of_each_other(tmp_path):
                                       " hands: {gripper: {pose_ref: H2}}}\n", 1)
     (p,) = problems_of(tmp_path, text)[0]
     assert p.field == "robots.robot.base" and "overlaps robot other's by 0.200 m" in p.message
+
+
+def test_two_tables_cannot_stand_in_one_place(tmp_path):
+    text = SCENE.replace("table02: {center: [-1.0, 0.0]", "table02: {center: [1.2, 0.1]")
+    problems, lines = problems_of(tmp_path, text)
+    (p,) = [p for p in problems if "table02" in p.field]
+    assert p.field == "planes.table02" and p.line == line_of(lines, "  table02")
+    assert p.message == "table table02 overlaps table table01 by 0.400 m"
+
+
+def test_tables_may_touch_along_an_edge(tmp_path):
+    problems, _ = problems_of(tmp_path, SCENE.replace("table02: {center: [-1.0, 0.0]", "table02: {center: [1.6, 0.0]"))
+    assert problems == []
+
+
+def test_an_obstacle_on_a_plane_stands_on_its_top(tmp_path):
+    text = SCENE + "obstacles:\n  box1: {shape: box, size: [0.06, 0.06, 0.15], on: table01, xy: [5, 5]}\n"
+    problems, lines = problems_of(tmp_path, text)
+    (p,) = problems
+    assert p.field == "obstacles.box1.xy" and p.line == line_of(lines, "  box1")
+    assert p.message.startswith("obstacle box1 overhangs the edge of table01 by 4.")

@@ -138,24 +138,7 @@ def test_robot_numbers_are_checked(tmp_path, old, new, field):
     assert p.field == field
 
 
-# -- what a scene means --------------------------------------------------------------------
-def test_a_body_on_a_plane_stands_on_its_top(tmp_path):
-    text = SCENE.replace("on: table01, xy: [0.8, 0.0]", "on: table01, xy: [5, 5]")
-    p = problem_of(load_scene, write(tmp_path, "s.yaml", text))
-    assert p.field == "objects.object03.xy" and "is not on table01" in p.message
-
-
-def test_two_planes_cannot_stand_in_one_place(tmp_path):
-    text = SCENE.replace("table02: {center: [-1.0, 0.0]", "table02: {center: [1.2, 0.1]")
-    p = problem_of(load_scene, write(tmp_path, "s.yaml", text))
-    assert p.field == "planes.table02" and p.message == "plane table02 overlaps plane table01"
-
-
-def test_planes_that_touch_along_an_edge_are_fine(tmp_path):
-    text = SCENE.replace("table02: {center: [-1.0, 0.0]", "table02: {center: [1.6, 0.0]")
-    load_scene(write(tmp_path, "s.yaml", text))
-
-
+# -- names ---------------------------------------------------------------------------------
 def test_a_scene_name_is_one_a_skeleton_can_write(tmp_path):
     p = problem_of(load_scene, write(tmp_path, "s.yaml", SCENE.replace("  table02:", "  'table 02':")))
     assert p.field == "planes.table 02" and p.message == "bad name 'table 02'"
