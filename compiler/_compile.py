@@ -93,6 +93,11 @@ class CSPModel:
                                             len(self.variables[n].domain), names.index(n)))
 
 
+def _schema_name(loaded: LoadedDomain, action: str) -> str:
+    """The domain's spelling of a skeleton step's action (matched case-insensitively)."""
+    return next((a for a in loaded.domain.actions if a.lower() == action.lower()), action)
+
+
 class _Names:
     """Case-insensitive lookup: Fast Downward lowercases every name."""
 
@@ -181,13 +186,15 @@ class _Builder:
         aname = by_lower.get(step.action.lower())
         field = f"step {i + 1}"
         if aname is None:
-            self.problems.append(step.problem(field, f"unknown action {step.action!r}", did_you_mean(step.action, actions)))
+            self.problems.append(step.problem(field, f"unknown action {step.action!r}",
+                                              f"{self.loaded.file}: {did_you_mean(step.action, actions)}"))
             return
         schema = actions[aname]
         params = list(schema.parameters.items())
         if len(step.args) != len(params):
             self.problems.append(step.problem(
-                field, f"{aname} takes {len(params)} arguments ({', '.join(p for p, _ in params)}), got {len(step.args)}"))
+                field, f"{aname} takes {len(params)} arguments ({', '.join(p for p, _ in params)}), got {len(step.args)}",
+                f"as the domain declares it at {self._in_domain(aname, 'parameters')}"))
             return
         binding: dict[str, str] = {}
         ok = True
@@ -232,14 +239,15 @@ class _Builder:
             pool = self.task_names[ptype].canonical.values()
             self.problems.append(step.problem(
                 field, f"{aname}'s {pname} must be a {ptype} of the scene; there is no {ptype} {arg!r}",
-                did_you_mean(arg, pool)))
+                f"{did_you_mean(arg, pool)}; the domain declares {pname} a {ptype} at "
+                f"{self._in_domain(aname, 'parameters', pname)}"))
             return None
         return name
 
     def _match_state(self, step, field, schema, binding) -> bool:
         """Bind extra variables by matching state preconditions; report any that fail."""
         ok = True
-        for pre in schema.preconditions:
+        for index, pre in enumerate(schema.preconditions):
             atom = pre.atom
             if self.catalogue[atom.predicate].kind != "state":
                 continue
@@ -249,14 +257,19 @@ class _Builder:
             if not matches:
                 shown = atom.ground({k: v for k, v in binding.items() if v})
                 related = sorted(str(s) for s in self.state if s.predicate == atom.predicate)
+                state = f"the state has {', '.join(related)}" if related else f"no {atom.predicate} fact holds now"
+                where = self._in_domain(_schema_name(self.loaded, step.action), "preconditions", index)
                 self.problems.append(step.problem(
                     field, f"precondition {shown} of {step.action} does not hold here",
-                    f"the state has {', '.join(related)}" if related else f"no {atom.predicate} fact holds now"))
+                    f"{state}; the precondition is at {where}"))
                 ok = False
                 continue
             if len(matches) > 1 and any(p is None for p in pattern):
+                unbound = [a for a, p in zip(atom.args, pattern) if p is None]
                 self.problems.append(step.problem(
-                    field, f"precondition {atom} is ambiguous: {', '.join(map(str, matches))}"))
+                    field, f"precondition {atom} is ambiguous: {', '.join(map(str, matches))}",
+                    f"the domain's {step.action} ({self._in_domain(_schema_name(self.loaded, step.action))}) "
+                    f"leaves {', '.join(unbound)} to be found in the state; bind it through a parameter"))
                 ok = False
                 continue
             for a, v in zip(atom.args, matches[0].args):
@@ -390,7 +403,18 @@ class _Builder:
         return self.constants[self.refs.get(self.scene.object_pose_ref(obj))]
 
     def _unsupported(self, c: ConstraintSpec, message: str) -> Diagnostic:
-        return self.skeleton.steps[c.step].problem(f"step {c.step + 1}", f"{c.predicate}: {message}")
+        step = self.skeleton.steps[c.step]
+        aname = _schema_name(self.loaded, step.action)
+        index = next((i for i, p in enumerate(self.loaded.domain.actions[aname].preconditions)
+                      if p.atom.predicate == c.predicate), None)
+        where = self._in_domain(aname, *(("preconditions", index) if index is not None else ()))
+        return step.problem(f"step {c.step + 1}", f"{c.predicate} ({where}): {message}")
+
+    def _in_domain(self, action: str, *loc) -> str:
+        """``file:line`` of an action schema (or a part of it) in the domain file: a
+        problem met in a skeleton step may be the domain's."""
+        line = (self.loaded.located.where(("actions", action) + loc) or (None,))[0]
+        return f"{self.loaded.file}:{line}" if line is not None else self.loaded.file
 
     # -- ordering -------------------------------------------------------------------------
     def _rank(self):

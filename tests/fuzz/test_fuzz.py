@@ -39,7 +39,7 @@ def test_reading_a_mutated_file(kind, rng):
     judge(case(rng, kind, solve=False))
 
 
-@pytest.mark.parametrize("kind", ["skeleton", "scene", "domain"])
+@pytest.mark.parametrize("kind", ["skeleton", "scene", "domain", "catalogue"])
 @SOLVING
 @given(rng=st.randoms(use_true_random=False))
 def test_checking_with_a_mutated_file(kind, rng):
