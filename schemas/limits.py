@@ -15,7 +15,7 @@ import math
 __all__ = ["MAX_FILE_BYTES", "MAX_DEPTH", "MAX_VALUES", "WORLD_HALF_WIDTH", "WORLD_HEIGHT",
            "MIN_LENGTH", "MAX_ANGLE", "MAX_ROBOTS", "MAX_PLANES", "MAX_BODIES", "MAX_STEPS",
            "MAX_RING_ANGLES", "MAX_GRID", "MAX_OFFSETS", "MAX_CANDIDATES", "MAX_RING_DISTANCE",
-           "MAX_HAND_OFFSET", "MAX_TIMEOUT"]
+           "MAX_HAND_OFFSET", "MAX_TIMEOUT", "MAX_ACTION_COST"]
 
 # -- files ------------------------------------------------------------------------------
 #: Largest input file read, bytes (1 MiB); scenes and skeletons are a few kB.
@@ -54,6 +54,11 @@ MAX_CANDIDATES = 1000
 MAX_RING_DISTANCE = 10.0
 #: Largest hand offset from the object (ring distance, height, back-off, lift), m.
 MAX_HAND_OFFSET = 2.0
+
+# -- PDDL --------------------------------------------------------------------------------
+#: Largest action cost or numeric value of a PDDL task: Fast Downward sums costs in 32
+#: bits and fails on larger ones, negative ones and fractions.
+MAX_ACTION_COST = 1_000_000
 
 # -- the command line ----------------------------------------------------------------
 #: Largest --timeout, seconds (a day).

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from skelcsp.schemas.errors import InputError, PluginError, Diagnostic, SkelcspError, did_you_mean
+from skelcsp.schemas.limits import MAX_ACTION_COST
 from skelcsp.schemas.load import read_text
 from skelcsp.tamp.mapping import PddlText
 
@@ -105,10 +106,64 @@ def _read_error(exc: Exception, text: PddlText, what: str) -> Diagnostic:
         message = f"undeclared name {name!r}"
         lineno = text.line_of(rf"(?<![\w-]){re.escape(name)}(?![\w-])")
     message = " ".join(str(message).split())
+    if isinstance(exc, RecursionError):
+        cycle = _type_cycle(text.text)
+        if cycle:
+            return Diagnostic(text.file, text.line_of(r"\(:types"), None, what,
+                              f"cannot read the PDDL {what}: its types form a cycle ({' - '.join(cycle)})",
+                              "each type's parents must lead to object")
+        message = "it nests too deep"
     # The location is in the Diagnostic already; the reader repeats it in its text.
     message = re.sub(r"\.?\s*(?:found at|Error in expression from|From|Error from)\s+line:.*$", "", message,
                      flags=re.IGNORECASE).strip()
     return Diagnostic(text.file, lineno, col, what, f"cannot read the PDDL {what}: {message}")
+
+
+def _type_cycle(text: str) -> list[str] | None:
+    """A cycle of ``(:types child - parent ...)``, e.g. ``[site, item, site]``, or None."""
+    m = re.search(r"\(:types\s([^()]*)\)", re.sub(r";[^\n]*", "", text), re.IGNORECASE)
+    if m is None:
+        return None
+    parent: dict[str, str] = {}
+    pending: list[str] = []
+    tokens = m.group(1).lower().split()
+    for i, token in enumerate(tokens):
+        if token == "-" and i + 1 < len(tokens):
+            parent.update({child: tokens[i + 1] for child in pending})
+            pending = []
+        elif i == 0 or tokens[i - 1] != "-":
+            pending.append(token)
+    for start in parent:
+        path, t = [start], parent[start]
+        while t in parent and t not in path:
+            path.append(t)
+            t = parent[t]
+        if t in path:
+            return path[path.index(t):] + [t]
+    return None
+
+
+#: ``(= (fluent ...) N)`` and ``(increase (total-cost) N)``: the numbers Fast Downward reads.
+_NUMBER = re.compile(r"\(\s*(?:=\s*\([^()]*\)|increase\s*\(\s*total-cost\s*\))\s+([^\s()]+)\s*\)", re.IGNORECASE)
+
+
+def _cost_problems(text: PddlText, what: str) -> list[Diagnostic]:
+    """Numbers Fast Downward cannot take (it fails with an internal error on them): costs
+    are whole numbers from 0 to :data:`~skelcsp.schemas.limits.MAX_ACTION_COST`."""
+    plain = re.sub(r";[^\n]*", lambda m: " " * len(m.group(0)), text.text)
+    problems = []
+    for m in _NUMBER.finditer(plain):
+        raw = m.group(1)
+        try:
+            ok = float(raw).is_integer() and 0 <= float(raw) <= MAX_ACTION_COST
+        except ValueError:   # a fluent, as in (increase (total-cost) (travel-cost ?o))
+            continue
+        if not ok:
+            line = plain.count("\n", 0, m.start(1)) + 1
+            column = m.start(1) - (plain.rfind("\n", 0, m.start(1)) + 1) + 1
+            problems.append(Diagnostic(text.file, line, column, what, f"cost {raw} cannot be planned with",
+                                       f"Fast Downward takes whole-number costs from 0 to {MAX_ACTION_COST:,}"))
+    return problems
 
 
 class Task:
@@ -130,6 +185,9 @@ class Task:
                 self.up = PDDLReader().parse_problem_string(self.domain_text.text, self.problem_text.text)
             except Exception as exc:
                 raise InputError([_read_error(exc, self.problem_text, "problem")]) from None
+        costs = _cost_problems(self.domain_text, "domain") + _cost_problems(self.problem_text, "problem")
+        if costs:
+            raise InputError(costs)
         self.learned: list[tuple[str, tuple[str, ...]]] = []
 
     # -- what the domain and problem declare ------------------------------------------

@@ -100,3 +100,22 @@ def test_missing_files_and_no_traceback(tmp_path):
                           timeout=300)
     assert proc.returncode == 2 and "no mapping file next to the PDDL domain" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("where, old, new", [
+    ("domain", "(increase (total-cost) 1)))", "(increase (total-cost) -5)))"),
+    ("problem", "(= (travel-cost table02) 2))", "(= (travel-cost table02) 2.5))"),
+    ("problem", "(= (travel-cost table02) 2))", "(= (travel-cost table02) 2147483647))"),
+])
+def test_a_cost_fast_downward_cannot_take_has_its_line(tmp_path, capsys, where, old, new):
+    texts = {"domain": DOMAIN, "problem": PROBLEM}
+    texts[where] = texts[where].replace(old, new, 1)
+    err = plan(capsys, setup(tmp_path, domain=texts["domain"], problem=texts["problem"]))
+    name = "d.pddl" if where == "domain" else "p.pddl"
+    assert f"{name}:{line_of(texts[where], new[:-3])}:" in err and "whole-number costs from 0 to 1,000,000" in err
+
+
+def test_a_cycle_of_types_is_named(tmp_path, capsys):
+    domain = DOMAIN.replace("(:types site - object", "(:types site - item")
+    err = plan(capsys, setup(tmp_path, domain=domain))
+    assert f"d.pddl:{line_of(domain, '(:types')}: domain: " in err and "types form a cycle (site - item - site)" in err
