@@ -32,6 +32,7 @@ import tempfile
 import threading
 import time
 from collections import Counter, defaultdict
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -191,14 +192,18 @@ def main() -> int:
 
     # End to end: cases with --timeout, from process start.
     timed = [i for i, c in enumerate(cases) if c.timeout is not None][-args.subprocess:] if args.subprocess else []
-    ends = []
-    for i in timed:
+
+    def end_to_end(i: int) -> dict:
         with tempfile.TemporaryDirectory() as folder:
             o = run_subprocess(cases[i], Path(folder))
-        ends.append({"index": i, "code": o.code, "seconds": o.seconds, "timeout": cases[i].timeout,
-                     "verdict": verdict(cases[i], o, slack=STARTUP)})
-        if ends[-1]["verdict"]:
-            print(f"FAIL (process) #{i} {cases[i].label}: {ends[-1]['verdict']}", flush=True)
+        end = {"index": i, "code": o.code, "seconds": o.seconds, "timeout": cases[i].timeout,
+               "verdict": verdict(cases[i], o, slack=STARTUP)}
+        if end["verdict"]:
+            print(f"FAIL (process) #{i} {cases[i].label}: {end['verdict']}", flush=True)
+        return end
+
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        ends = list(pool.map(end_to_end, timed))
 
     report = _summary(cases, results, ends, args, in_process_seconds)
     _print(report)
