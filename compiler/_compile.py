@@ -292,6 +292,7 @@ class _Builder:
 
     # -- domains --------------------------------------------------------------------------
     def _sample_domains(self):
+        refused: set[str] = set()   # variables whose sampling is not supported (told once)
         for ci, c in enumerate(self.constraints):
             samples = self.catalogue[c.predicate].samples
             if samples is None:
@@ -316,6 +317,7 @@ class _Builder:
             if samples.sampler in GRASP_SAMPLERS:
                 if obj is None:
                     self.problems.append(self._unsupported(c, f"the {samples.sampler} sampler needs an object argument"))
+                    refused.add(var.name)
                     continue
                 grasp = self.scene.grasp(obj)
                 opening = self._opening(c)
@@ -326,6 +328,7 @@ class _Builder:
             target = obj if samples.sampler == "base_reach" else plane_name or (obj or "")
             if samples.sampler in ("base_reach", "base_place") and anchor is not None and anchor not in self.constants:
                 self.problems.append(self._unsupported(c, f"base poses are sampled around a fixed object; {anchor} is itself a variable"))
+                refused.add(var.name)
                 continue
             var.domain = sample(samples.sampler, self.scene.sampling, anchor=None if samples.sampler.startswith("base") else anchor,
                                 anchor_pose=anchor_pose if samples.sampler != "base_place" else None,
@@ -340,7 +343,7 @@ class _Builder:
                     f"pose reference {var.name!r} is not an initial pose and no precondition samples it "
                     f"(used by {', '.join(users) or 'nothing'})",
                     "check its spelling" + (f"; {did_you_mean(var.name, [r for r in self.refs.canonical.values() if r != var.name])}")))
-            elif not var.domain:
+            elif not var.domain and var.name not in refused:   # a refused sampling is told already
                 step = self.skeleton.steps[var.first_step]
                 self.problems.append(step.problem(f"step {var.first_step + 1}",
                                                   f"sampling gave {var.name!r} an empty domain",

@@ -30,6 +30,8 @@ _COMMAND_MODULES = ["skelcsp.cli.check", "skelcsp.cli.files", "skelcsp.cli.plugi
                     "skelcsp.cli.plan", "skelcsp.cli.bench", "skelcsp.cli.batch"]
 
 ISSUES = "the skelcsp issue tracker"
+#: Problems printed of one report; a file with thousands of bad keys is told by its first.
+SHOWN_PROBLEMS = 50
 
 
 class _Terminated(KeyboardInterrupt):
@@ -79,8 +81,10 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"skelcsp: {len(exc.problems)} problem{'s' if len(exc.problems) != 1 else ''} in the input:",
               file=sys.stderr)
-        for problem in exc.problems:
+        for problem in exc.problems[:SHOWN_PROBLEMS]:
             print(f"  {problem}", file=sys.stderr)
+        if len(exc.problems) > SHOWN_PROBLEMS:
+            print(f"  ... and {len(exc.problems) - SHOWN_PROBLEMS} more", file=sys.stderr)
         return EXIT_INPUT
     except deadline.DeadlineExceeded as exc:
         print(f"skelcsp: timeout: {printable(exc)}", file=sys.stderr)
