@@ -176,9 +176,9 @@ def _check_nesting(loader, file: str) -> None:
             depth -= 1
 
 
-def read_text(path: str | Path) -> str:
-    """A user's file as text, at most :data:`MAX_FILE_BYTES`; a missing, unreadable,
-    special (a folder, FIFO or device) or oversized file is an :class:`InputError`."""
+def read_text(path: str | Path, limit: int = MAX_FILE_BYTES) -> str:
+    """A user's file as text, at most ``limit`` bytes; a missing, unreadable, special (a
+    folder, FIFO or device) or oversized file is an :class:`InputError`."""
     file = str(path)
 
     def fail(message: str, hint: str = "") -> InputError:
@@ -199,8 +199,8 @@ def read_text(path: str | Path) -> str:
             raise fail("is not a regular file (a device, FIFO or socket)", "give a file")
         # Read one byte past the limit: a file's reported size may be wrong (/proc).
         chunks, size = [], 0
-        while size <= MAX_FILE_BYTES:
-            chunk = os.read(fd, MAX_FILE_BYTES + 1 - size)
+        while size <= limit:
+            chunk = os.read(fd, limit + 1 - size)
             if not chunk:
                 break
             chunks.append(chunk)
@@ -209,8 +209,8 @@ def read_text(path: str | Path) -> str:
         raise fail(*_os_problem(exc)) from None
     finally:
         os.close(fd)
-    if size > MAX_FILE_BYTES:
-        raise fail(f"file larger than {MAX_FILE_BYTES // 1024} KiB", "see docs/limits.md")
+    if size > limit:
+        raise fail(f"file larger than {limit // 1024} KiB", "see docs/limits.md")
     data = b"".join(chunks)
     try:
         return data.decode("utf-8")

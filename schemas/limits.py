@@ -15,11 +15,13 @@ import math
 __all__ = ["MAX_FILE_BYTES", "MAX_DEPTH", "MAX_VALUES", "WORLD_HALF_WIDTH", "WORLD_HEIGHT",
            "MIN_LENGTH", "MAX_ANGLE", "MAX_ROBOTS", "MAX_PLANES", "MAX_BODIES", "MAX_STEPS",
            "MAX_RING_ANGLES", "MAX_GRID", "MAX_OFFSETS", "MAX_CANDIDATES", "MAX_RING_DISTANCE",
-           "MAX_HAND_OFFSET", "MAX_TIMEOUT", "MAX_ACTION_COST"]
+           "MAX_HAND_OFFSET", "MAX_TIMEOUT", "MAX_ACTION_COST", "MAX_JOBS_FILE_BYTES"]
 
 # -- files ------------------------------------------------------------------------------
 #: Largest input file read, bytes (1 MiB); scenes and skeletons are a few kB.
 MAX_FILE_BYTES = 1 << 20
+#: Largest jobs file of ``skelcsp batch`` (64 MiB: some 300,000 jobs).
+MAX_JOBS_FILE_BYTES = 64 << 20
 #: Deepest nesting of YAML lists and mappings.
 MAX_DEPTH = 64
 #: Most values one YAML file may hold, counting everything an alias repeats.

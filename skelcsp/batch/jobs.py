@@ -22,6 +22,8 @@ from typing import Iterable
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from skelcsp.schemas.errors import Diagnostic, InputError, did_you_mean
+from skelcsp.schemas.limits import MAX_JOBS_FILE_BYTES
+from skelcsp.schemas.load import read_text
 
 __all__ = ["Job", "read_jobs", "as_jobs"]
 
@@ -98,10 +100,7 @@ def read_jobs(path: str | Path) -> list[Job]:
 
     Blank lines and lines starting with ``#`` are skipped."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError([Diagnostic(str(path), None, None, "", f"cannot read the jobs file: {exc.strerror}")])
+    text = read_text(path, limit=MAX_JOBS_FILE_BYTES)   # bounded; special files refused
     base = path.resolve().parent
     jobs, problems, seen = [], [], {}
     for n, line in enumerate(text.splitlines(), 1):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from collections import Counter
 from pathlib import Path
 
@@ -35,14 +36,22 @@ class ResultsFile:
     def __init__(self, path: str | Path, resume: bool = False):
         self.path = Path(path)
         self.done: dict = {}
-        exists = self.path.exists() and self.path.stat().st_size > 0
+        # os.path: False rather than OSError for a name too long; a FIFO would block the open.
+        if os.path.exists(self.path) and not os.path.isfile(self.path):
+            raise InputError([Diagnostic(str(self.path), None, None, "--out", "is not a regular file",
+                                         "give a file to write the results to")])
+        exists = os.path.isfile(self.path) and self.path.stat().st_size > 0
         if exists and not resume:
             raise InputError([Diagnostic(str(self.path), None, None, "--out", "the results file exists already",
                                          "pass --resume to continue that run, or choose another --out")])
         if exists:
             self._read()
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._fh = open(self.path, "a", encoding="utf-8")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._fh = open(self.path, "a", encoding="utf-8")
+        except OSError as exc:
+            raise InputError([Diagnostic(str(self.path), None, None, "--out",
+                                         f"cannot write: {(exc.strerror or str(exc)).lower()}")]) from None
 
     def _read(self) -> None:
         data = self.path.read_bytes()
