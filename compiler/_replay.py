@@ -14,7 +14,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from skelcsp.schemas import deadline
 from skelcsp.schemas.errors import SkelcspError
+from skelcsp.schemas.limits import MAX_REPLAY_STATES
 
 __all__ = ["replay", "ReplayReport", "interpolate", "LINEAR_STEP", "ANGULAR_STEP", "HORIZON"]
 
@@ -57,18 +59,30 @@ class ReplayReport:
                 "penetrations": self.penetrations}
 
 
+def _steps(trajectory, linear_step: float, angular_step: float) -> list[int]:
+    """How many steps each segment between waypoints takes at the resolution."""
+    metres = [i for i, u in enumerate(trajectory.units) if u == "m"]
+    radians = [i for i, u in enumerate(trajectory.units) if u != "m"]
+    steps = []
+    for a, b in zip(trajectory.waypoints, trajectory.waypoints[1:]):
+        lin = math.sqrt(sum((b[i] - a[i]) ** 2 for i in metres))
+        ang = max((abs(b[i] - a[i]) for i in radians), default=0.0)
+        steps.append(max(1, math.ceil(max(lin / linear_step, ang / angular_step) - 1e-9)))
+    return steps
+
+
+def state_count(trajectory, linear_step: float = LINEAR_STEP, angular_step: float = ANGULAR_STEP) -> int:
+    """How many states :func:`interpolate` gives, without making them."""
+    return 1 + sum(_steps(trajectory, linear_step, angular_step))
+
+
 def interpolate(trajectory, linear_step: float = LINEAR_STEP,
                 angular_step: float = ANGULAR_STEP) -> list[tuple[float, tuple[float, ...]]]:
     """``(time, state)`` along a trajectory at the given resolution, its waypoints
     included."""
-    metres = [i for i, u in enumerate(trajectory.units) if u == "m"]
-    radians = [i for i, u in enumerate(trajectory.units) if u != "m"]
     points = list(zip(trajectory.times, trajectory.waypoints))
     out = [points[0]]
-    for (ta, a), (tb, b) in zip(points, points[1:]):
-        lin = math.sqrt(sum((b[i] - a[i]) ** 2 for i in metres))
-        ang = max((abs(b[i] - a[i]) for i in radians), default=0.0)
-        n = max(1, math.ceil(max(lin / linear_step, ang / angular_step) - 1e-9))
+    for ((ta, a), (tb, b)), n in zip(zip(points, points[1:]), _steps(trajectory, linear_step, angular_step)):
         for k in range(1, n + 1):
             f = k / n
             out.append((ta + (tb - ta) * f, tuple(x + (y - x) * f for x, y in zip(a, b))))
@@ -86,11 +100,16 @@ def replay(trajectories, backend, *, linear_step: float = LINEAR_STEP, angular_s
     if not callable(getattr(type(backend), "proximity", None)):
         raise SkelcspError(f"backend {getattr(backend, 'name', backend)!r} offers no proximity(): "
                            "it checks skeletons but cannot replay trajectories")
+    total = sum(state_count(t, linear_step, angular_step) for t in trajectories)
+    if total > MAX_REPLAY_STATES:
+        raise SkelcspError(f"replaying at {linear_step:g} m and {math.degrees(angular_step):g} degrees takes "
+                           f"{total:,} states, more than {MAX_REPLAY_STATES:,}: give a coarser resolution")
     reports = []
     for trajectory in trajectories:
         report = ReplayReport(trajectory.constraint, trajectory.step, trajectory.kind, 0, horizon, horizon)
         touching: dict[tuple[str, str], dict] = {}
         for t, state in interpolate(trajectory, linear_step, angular_step):
+            deadline.check("replaying trajectories")
             report.states += 1
             seen = backend.proximity(trajectory.world, robot=trajectory.robot, base=trajectory.base_at(state),
                              arms=trajectory.arms_at(state), horizon=horizon)

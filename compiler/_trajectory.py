@@ -30,8 +30,9 @@ from skelcsp.backends.protocol import Held, State, World
 from skelcsp.backends.robot_files import resolve_urdf
 from skelcsp.backends.robot_model import DEFAULT_JOINT_SPEED, joint_limits
 from skelcsp.compiler._constraints import PredicateConstraint
-from skelcsp.schemas.errors import Diagnostic, InputError
+from skelcsp.schemas.errors import Diagnostic, InputError, shown
 from skelcsp.schemas.geometry import Pose, wrap_angle
+from skelcsp.schemas.load import Located, validate
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
 
@@ -113,22 +114,28 @@ class Trajectory:
                       tuple(Held(h["hand"], h["object"], _pose(h["grasp"])) for h in data["world"]["held"]))
         points = data["waypoints"]
         joints = tuple(data["joints"])
-        waypoints = tuple(tuple(float(v) for v in p["q"]) for p in points)
+        waypoints = tuple(_finite(p["q"]) for p in points)
         if not waypoints or any(len(q) != len(joints) for q in waypoints):
             raise ValueError(f"every waypoint needs {len(joints)} values, one per joint")
         if data["kind"] not in ("base", "arm"):
             raise ValueError(f"kind is base or arm, not {data['kind']!r}")
         return cls(str(data["constraint"]), int(data["step"]), str(data.get("action", "")), str(data["robot"]),
                    data.get("hand"), data["kind"], joints, tuple(data["units"]),
-                   tuple(float(v) for v in data["speeds"]), waypoints,
-                   tuple(float(p["t"]) for p in points),
-                   None if data.get("resolution") is None else tuple(map(float, data["resolution"])),
+                   _finite(data["speeds"]), waypoints, _finite(p["t"] for p in points),
+                   None if data.get("resolution") is None else _finite(data["resolution"]),
                    None if data.get("base") is None else _pose(data["base"]), world,
                    tuple({name: _pose(pose) for name, pose in p.get("held", {}).items()} for p in points))
 
 
 def _pose(d: dict) -> Pose:
-    return Pose(tuple(float(v) for v in d["xyz"]), tuple(float(v) for v in d["quat"]))
+    return Pose(_finite(d["xyz"]), _finite(d["quat"]))
+
+
+def _finite(values) -> tuple[float, ...]:
+    out = tuple(float(v) for v in values)
+    if not all(math.isfinite(v) for v in out):
+        raise ValueError(f"every number must be finite, got {list(out)}")
+    return out
 
 
 # -- building --------------------------------------------------------------------------
@@ -306,11 +313,19 @@ def read_trajectories(data, name: str = "<trajectories>") -> tuple[dict, Scene, 
     if data.get("version") != VERSION:
         raise InputError([Diagnostic(name, None, None, "version",
                                      f"version {data.get('version')!r}; this skelcsp reads version {VERSION}", hint)])
+    for key, kind in (("backend", str), ("seed", int)):
+        value = data.get(key)
+        if value is not None and (not isinstance(value, kind) or isinstance(value, bool)):
+            raise InputError([Diagnostic(name, None, None, key, f"expected {'a name' if kind is str else 'an integer'}"
+                                         f", got {shown(value)}", hint)])
+    if not isinstance(data.get("scene"), dict):
+        raise InputError([Diagnostic(name, None, None, "scene", "expected the scene the plan was checked in",
+                                     hint)])
     try:
-        scene = Scene.model_validate(data["scene"])
-    except (KeyError, ValueError) as exc:
-        raise InputError([Diagnostic(name, None, None, "scene", f"not a scene: {str(exc).splitlines()[0]}",
-                                     hint)]) from None
+        scene = validate(Scene, Located(data["scene"], name, {}))
+    except InputError as exc:   # each field of the scene named, as in a scene file
+        raise InputError([Diagnostic(name, None, None, f"scene.{p.field}".rstrip("."), p.message, p.hint or hint)
+                          for p in exc.problems]) from None
     trajectories = []
     for i, entry in enumerate(data.get("trajectories") or []):
         try:

@@ -15,7 +15,7 @@ import math
 __all__ = ["MAX_FILE_BYTES", "MAX_DEPTH", "MAX_VALUES", "WORLD_HALF_WIDTH", "WORLD_HEIGHT",
            "MIN_LENGTH", "MAX_ANGLE", "MAX_ROBOTS", "MAX_PLANES", "MAX_BODIES", "MAX_STEPS",
            "MAX_RING_ANGLES", "MAX_GRID", "MAX_OFFSETS", "MAX_CANDIDATES", "MAX_RING_DISTANCE",
-           "MAX_HAND_OFFSET", "MAX_TIMEOUT", "MAX_ACTION_COST", "MAX_JOBS_FILE_BYTES"]
+           "MAX_HAND_OFFSET", "MAX_TIMEOUT", "MAX_ACTION_COST", "MAX_JOBS_FILE_BYTES", "MAX_REPLAY_STATES"]
 
 # -- files ------------------------------------------------------------------------------
 #: Largest input file read, bytes (1 MiB); scenes and skeletons are a few kB.
@@ -56,6 +56,10 @@ MAX_CANDIDATES = 1000
 MAX_RING_DISTANCE = 10.0
 #: Largest hand offset from the object (ring distance, height, back-off, lift), m.
 MAX_HAND_OFFSET = 2.0
+
+#: States one replay of a plan's trajectories may take (the Table 2 plan takes 1,718 at
+#: the default 1 cm and 1 degree).
+MAX_REPLAY_STATES = 100_000
 
 # -- PDDL --------------------------------------------------------------------------------
 #: Largest action cost or numeric value of a PDDL task: Fast Downward sums costs in 32

@@ -139,7 +139,8 @@ def test_the_file_follows_its_schema_and_reads_back(solved):
 @pytest.mark.parametrize("data, field", [
     ({"format": "something else"}, "format"),
     ({"format": "skelcsp-trajectories", "version": 99}, "version"),
-    ({"format": "skelcsp-trajectories", "version": 1, "scene": {"robots": 3}}, "scene"),
+    ({"format": "skelcsp-trajectories", "version": 1, "scene": {"robots": 3}}, "scene.robots"),
+    ({"format": "skelcsp-trajectories", "version": 1, "seed": "x", "scene": {}}, "seed"),
 ])
 def test_a_file_that_is_not_one_is_an_input_error_naming_the_field(data, field):
     with pytest.raises(InputError) as err:

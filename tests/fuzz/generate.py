@@ -49,12 +49,15 @@ SEEDS: dict[str, list[Path]] = {
     "pddl-domain": [builtin("pddl/pick-place.pddl")],
     "pddl-problem": [builtin("pddl/table2.pddl"), builtin("pddl/table3-blocked.pddl")],
     "result": [HERE / "data" / "table2-result.json"],
+    "trajectories": [HERE / "data" / "table2-trajectories.json"],
+    "jobs": [HERE / "data" / "jobs.jsonl"],
 }
 KINDS = tuple(SEEDS)
 #: How often :func:`case` draws each kind, with "flags" (bad switches) and "faults" (paths
 #: that are not plain files). Planning runs cost seconds each, so they are drawn less.
 WEIGHTS = {"skeleton": 12, "plan-text": 8, "scene": 20, "domain": 12, "catalogue": 12, "robot": 10,
-           "pddl-domain": 2, "pddl-problem": 2, "result": 6, "flags": 8, "faults": 8}
+           "pddl-domain": 2, "pddl-problem": 2, "result": 6, "trajectories": 4, "jobs": 2, "flags": 8,
+           "faults": 8}
 
 # -- hostile values ------------------------------------------------------------------------
 
@@ -291,7 +294,9 @@ def mutated(rng: random.Random, kind: str) -> bytes:
     seed = rng.choice(SEEDS[kind])
     text = seed.read_text(encoding="utf-8")
     roll = rng.random()
-    if roll < 0.08 and kind not in ("pddl-domain", "pddl-problem", "plan-text", "result"):
+    if kind == "jobs":
+        return _jobs(rng, text)
+    if roll < 0.08 and kind not in ("pddl-domain", "pddl-problem", "plan-text", "result", "trajectories"):
         special = SPECIAL_TEXTS[rng.choice(sorted(SPECIAL_TEXTS))]
         return special if isinstance(special, bytes) else special.encode()
     if roll < 0.6 and seed.suffix in (".yaml", ".json"):
@@ -311,6 +316,18 @@ def mutated(rng: random.Random, kind: str) -> bytes:
     for _ in range(rng.choice([1, 1, 2, 4])):
         text = _mutate_text(rng, text)
     return text.encode("utf-8", "surrogatepass")
+
+
+def _jobs(rng: random.Random, text: str) -> bytes:
+    """A jobs file of ``skelcsp batch``: the seed's lines with ``{examples}`` made absolute,
+    one of them mutated as data, then maybe as text."""
+    import json
+
+    lines = [json.loads(line.replace("{examples}", str(EXAMPLES))) for line in text.splitlines() if line.strip()]
+    i = rng.randrange(len(lines))
+    lines[i] = _mutate_data(rng, lines[i])
+    out = "\n".join(json.dumps(line, default=str) for line in lines) + "\n"
+    return (_mutate_text(rng, out) if rng.random() < 0.3 else out).encode("utf-8", "surrogatepass")
 
 
 def _json(text: str):
@@ -395,6 +412,16 @@ def case(rng: random.Random, kind: str | None = None, *, solve: bool = True, com
                                                 f"domain: {builtin('pick-place.yaml')}").encode()
         return Case(["plan", "{domain.pddl}", "{problem.pddl}", "--mapping", "{mapping.yaml}", "--max-plans",
                      "1", "--planner-timeout", "5", "--timeout", "2"], files, kind + ": plan")
+    if kind == "trajectories":
+        if not solve:
+            return case(rng, "scene", solve=False)
+        return Case(["verify", "{plan.json}", "--replay", "--against", "pybullet", "--timeout", "5"],
+                    {"plan.json": content}, "trajectories: verify --replay", 5.0)
+    if kind == "jobs":
+        if not solve:
+            return case(rng, "skeleton", solve=False)
+        return Case(["batch", "{jobs.jsonl}", "--out", "{out.jsonl}", "--workers", "1", "--grace", "5"],
+                    {"jobs.jsonl": content}, "jobs: batch")
     if kind == "result":
         if not solve:
             return case(rng, "scene", solve=False)
