@@ -58,6 +58,18 @@ def test_a_mutated_result_to_draw(rng):
     judge(case(rng, "result"))
 
 
+@SOLVING
+@given(rng=st.randoms(use_true_random=False))
+def test_a_mutated_trajectory_file_to_replay(rng):
+    judge(case(rng, "trajectories"))
+
+
+@settings(SOLVING, max_examples=3)
+@given(rng=st.randoms(use_true_random=False))
+def test_a_mutated_jobs_file(rng):
+    judge(case(rng, "jobs"))
+
+
 @pytest.mark.parametrize("fault", FAULTS)
 @pytest.mark.parametrize("command", ["validate {f.yaml}", "compile --scene {f.yaml}", "compile --domain {f.yaml}",
                                      "compile {f.yaml}", "render --result {f.yaml}"])
