@@ -54,7 +54,7 @@ class SavedCandidate(_Open):
     """One row of a variable's domain; a candidate anchored on an unbound variable has no pose."""
 
     candidate: str = ""
-    status: Literal["chosen", "kept", "removed"] = "kept"
+    status: Literal["chosen", "kept", "removed", "rejected"] = "kept"
     reason: str = ""
     xyz: tuple[Coordinate, Coordinate, Coordinate] | None = None
     quat: tuple[float, float, float, float] | None = None

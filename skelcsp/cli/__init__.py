@@ -67,7 +67,10 @@ def _sigterm_raises():
 def main(argv: list[str] | None = None) -> int:
     """Run the ``skelcsp`` command line; returns the exit code."""
     started = time.monotonic()
-    args = _parser().parse_args(argv)
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:   # a usage error (2, told by argparse) or --help (0)
+        return exc.code if isinstance(exc.code, int) else EXIT_INPUT
     # --timeout of check, verify and render covers the whole command from here.
     seconds = getattr(args, "timeout", None) if getattr(args, "timeout_covers_command", False) else None
     try:

@@ -73,9 +73,7 @@ def test_the_search_gets_what_the_limit_leaves(monkeypatch):
     (["bench", "--jobs", "0"], "argument --jobs: expected a whole number from 1 to 64"),
 ])
 def test_bad_switches_are_usage_errors(argv, message, capsys):
-    with pytest.raises(SystemExit) as e:
-        main(argv)
-    assert e.value.code == 2 and message in capsys.readouterr().err
+    assert main(argv) == 2 and message in capsys.readouterr().err
 
 
 def test_validate_tells_a_misspelt_kind_by_its_keys(tmp_path, capsys):
@@ -86,16 +84,21 @@ def test_validate_tells_a_misspelt_kind_by_its_keys(tmp_path, capsys):
     assert "unknown key 'robts' (did you mean 'robots'?)" in err and "cannot tell" not in err
 
 
-def _children(pid: int) -> set[int]:
+def _workers(pid: int) -> set[int]:
+    """The worker processes of ``pid`` (multiprocessing's resource tracker, which ends on
+    its own once its parent has, is not one)."""
     found = set()
     for entry in os.listdir("/proc"):
         if entry.isdigit():
             try:
                 with open(f"/proc/{entry}/stat") as fh:
-                    if int(fh.read().rsplit(")", 1)[1].split()[1]) == pid:
-                        found.add(int(entry))
+                    parent = int(fh.read().rsplit(")", 1)[1].split()[1])
+                with open(f"/proc/{entry}/cmdline", "rb") as fh:
+                    tracker = b"resource_tracker" in fh.read()
             except (OSError, IndexError, ValueError):
-                pass
+                continue
+            if parent == pid and not tracker:
+                found.add(int(entry))
     return found
 
 
@@ -110,11 +113,12 @@ def test_a_signal_to_bench_stops_every_worker(signum, code, line):
         assert proc.stderr.readline().startswith("skelcsp bench:")
         workers: set[int] = set()
         for _ in range(200):   # until both workers run
-            workers = _children(proc.pid)
+            workers = _workers(proc.pid)
             if len(workers) >= 2:
                 break
             time.sleep(0.05)
         assert workers
+        time.sleep(1.0)   # past their start-up: a run is under way, as when a user presses Ctrl-C
         proc.send_signal(signum)
         err = proc.stderr.read()
         assert proc.wait(timeout=60) == code
@@ -122,5 +126,4 @@ def test_a_signal_to_bench_stops_every_worker(signum, code, line):
         proc.kill()
         proc.wait()
     assert err.strip().splitlines()[-1] == line and "Traceback" not in err
-    time.sleep(0.2)
-    assert not {w for w in workers if os.path.exists(f"/proc/{w}")}
+    assert not {w for w in workers if os.path.exists(f"/proc/{w}")}   # stopped before bench exited

@@ -79,7 +79,7 @@ def run_in_process(c: Case, folder: Path) -> Outcome:
         try:
             with contextlib.chdir(folder):
                 code = main(argv)
-        except SystemExit as exc:   # argparse: usage errors exit 2, --help 0
+        except SystemExit as exc:   # whatever exits on its own rather than returning
             code = exc.code if isinstance(exc.code, int) else 2
         except BaseException as exc:   # noqa: BLE001 - whatever escapes main is the finding
             import traceback
