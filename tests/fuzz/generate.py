@@ -272,7 +272,8 @@ def _mutate_text(rng: random.Random, text: str) -> str:
         return "".join(lines[:i] + lines[i + 1:])
     if op == "truncate":
         return text[:at]
-    words = [w for w in set(text.replace("(", " ").replace(")", " ").replace(",", " ").split()) if w]
+    # Sorted: a set of strings iterates in a per-process order (hash randomisation).
+    words = sorted({w for w in text.replace("(", " ").replace(")", " ").replace(",", " ").split() if w})
     if op == "number":
         digits = [w for w in words if w.replace(".", "", 1).replace("-", "", 1).isdigit()]
         if digits:

@@ -9,6 +9,9 @@ in this process; a few run the real command line from process start.
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -25,10 +28,10 @@ QUICK = settings(max_examples=30, derandomize=True, deadline=None, database=None
 SOLVING = settings(QUICK, max_examples=8)
 
 
-def judge(c: Case, subprocess: bool = False) -> None:
+def judge(c: Case, process: bool = False) -> None:
     with tempfile.TemporaryDirectory() as folder:
-        outcome = (run_subprocess if subprocess else run_in_process)(c, Path(folder))
-    problem = verdict(c, outcome, slack=30.0 if subprocess else 0.0)
+        outcome = (run_subprocess if process else run_in_process)(c, Path(folder))
+    problem = verdict(c, outcome, slack=30.0 if process else 0.0)
     assert problem is None, f"{c.label} {c.argv}: {problem}\n{outcome.err[-2000:]}"
 
 
@@ -97,4 +100,17 @@ def test_a_special_file_is_bad_input_or_fine(name):
      {"skeleton.yaml": b"- MoveBaseForPickUp(robot, object03, Binit, Binit)\n"}),
 ])
 def test_end_to_end_from_process_start(argv, files):
-    judge(Case(argv, files, "end to end", 2.0 if "--timeout" in argv else None), subprocess=True)
+    judge(Case(argv, files, "end to end", 2.0 if "--timeout" in argv else None), process=True)
+
+
+def test_the_cases_are_a_function_of_the_seed_alone():
+    # A campaign replays case by case only if no per-process order (hash randomisation
+    # of a set of strings) reaches the generator.
+    script = ("import hashlib, random; from tests.fuzz.generate import case; r = random.Random(7); "
+              "h = hashlib.sha256(); [h.update(repr((c.argv, sorted(c.files.items()))).encode()) "
+              "for c in (case(r) for _ in range(200))]; print(h.hexdigest())")
+    root = Path(__file__).parents[2]
+    digests = {subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=root, check=True,
+                              env={**os.environ, "PYTHONHASHSEED": seed}).stdout
+               for seed in ("1", "2")}
+    assert len(digests) == 1
