@@ -30,7 +30,7 @@ from skelcsp.backends.protocol import Held, State, World
 from skelcsp.backends.robot_files import resolve_urdf
 from skelcsp.backends.robot_model import DEFAULT_JOINT_SPEED, joint_limits
 from skelcsp.compiler._constraints import PredicateConstraint
-from skelcsp.schemas.errors import Diagnostic, InputError, shown
+from skelcsp.schemas.errors import Diagnostic, InputError, did_you_mean, shown
 from skelcsp.schemas.geometry import Pose, wrap_angle
 from skelcsp.schemas.load import Located, validate
 from skelcsp.schemas.robot import RobotDescription
@@ -119,6 +119,12 @@ class Trajectory:
             raise ValueError(f"every waypoint needs {len(joints)} values, one per joint")
         if data["kind"] not in ("base", "arm"):
             raise ValueError(f"kind is base or arm, not {data['kind']!r}")
+        if data["kind"] == "base" and len(joints) != len(BASE_JOINTS):
+            raise ValueError(f"a base trajectory moves {', '.join(BASE_JOINTS)}, not {len(joints)} joints")
+        if data["kind"] == "arm" and (not isinstance(data.get("hand"), str) or data.get("base") is None):
+            raise ValueError("an arm trajectory names its hand and the base pose it moves at")
+        if len(data["units"]) != len(joints) or len(data["speeds"]) != len(joints):
+            raise ValueError(f"units and speeds need {len(joints)} entries, one per joint")
         return cls(str(data["constraint"]), int(data["step"]), str(data.get("action", "")), str(data["robot"]),
                    data.get("hand"), data["kind"], joints, tuple(data["units"]),
                    _finite(data["speeds"]), waypoints, _finite(p["t"] for p in points),
@@ -128,7 +134,10 @@ class Trajectory:
 
 
 def _pose(d: dict) -> Pose:
-    return Pose(_finite(d["xyz"]), _finite(d["quat"]))
+    xyz, quat = _finite(d["xyz"]), _finite(d["quat"])
+    if len(xyz) != 3 or len(quat) != 4 or abs(math.hypot(*quat) - 1.0) > 1e-3:
+        raise ValueError(f"a pose is xyz (3 numbers) and a unit quaternion (4), got {d!r:.80}")
+    return Pose(xyz, quat)
 
 
 def _finite(values) -> tuple[float, ...]:
@@ -333,7 +342,34 @@ def read_trajectories(data, name: str = "<trajectories>") -> tuple[dict, Scene, 
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise InputError([Diagnostic(name, None, None, f"trajectories[{i}]", f"not a trajectory: {exc}",
                                          hint)]) from None
+    problems = _names_problems(trajectories, scene, name, hint)
+    if problems:
+        raise InputError(problems)
     return data, scene, trajectories
+
+
+def _names_problems(trajectories: list[Trajectory], scene: Scene, name: str, hint: str) -> list[Diagnostic]:
+    """Every robot, hand and object a trajectory names is one of its scene's."""
+    from skelcsp.compiler._robots import load_robots
+
+    robots = load_robots(scene)
+    problems = []
+    for i, t in enumerate(trajectories):
+        def bad(message, choices):
+            problems.append(Diagnostic(name, None, None, f"trajectories[{i}]", message,
+                                       did_you_mean(message.rsplit(" ", 1)[-1].strip("'"), choices)))
+        if t.robot not in robots:
+            bad(f"no robot {t.robot!r}", robots)
+            continue
+        hands = robots[t.robot].hands
+        for obj in [o for o, _ in t.world.objects] + [h.obj for h in t.world.held] + \
+                [o for held in (t.held or ()) for o in held]:
+            if obj not in scene.objects:
+                bad(f"no object {obj!r}", scene.objects)
+        for hand in [h.hand for h in t.world.held] + ([t.hand] if t.kind == "arm" else []):
+            if hand not in hands:
+                bad(f"no hand {hand!r}", hands)
+    return problems
 
 
 _POSE = {"type": "object", "required": ["xyz", "quat"], "additionalProperties": False,

@@ -59,6 +59,10 @@ def load_catalogue(path: str | Path) -> tuple[Catalogue, Located]:
                                                     did_you_mean(value, spec.args)))
             if spec.samples.arg in spec.args and spec.args[spec.samples.arg] not in POSE_TYPES:
                 problems.append(located.problem(loc + ("samples", "arg"), "only a pose argument can be sampled"))
+            around = spec.args.get(spec.samples.around)
+            if around is not None and around not in POSE_TYPES + ("plane",):
+                problems.append(located.problem(loc + ("samples", "around"),
+                                                f"candidates are sampled around a pose or a plane, not a {around}"))
     if problems:
         raise InputError(problems)
     return catalogue, located

@@ -179,6 +179,14 @@ def _replay(args) -> int:
     document, scene, trajectories = read_trajectories(
         load_json(name, "save one with `skelcsp check --trajectories plan.json`"), name)
     robots = load_robots(scene)
+    from skelcsp.schemas.errors import Diagnostic, InputError
+
+    arms = {i: len(robots[t.robot].hands[t.hand].arm_joints) for i, t in enumerate(trajectories) if t.kind == "arm"}
+    wrong = [Diagnostic(name, None, None, f"trajectories[{i}]", f"{len(trajectories[i].joints)} joint values for "
+                        f"hand {trajectories[i].hand}, whose arm has {n} joints")
+             for i, n in arms.items() if len(trajectories[i].joints) != n]
+    if wrong:   # the engines would index past the arm's joints
+        raise InputError(wrong)
     planned_on = document.get("backend") or args.backend
     names = list(dict.fromkeys((planned_on, args.against)))
     reports = {}
