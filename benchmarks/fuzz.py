@@ -38,7 +38,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from tests.fuzz.generate import Case, case  # noqa: E402
+from tests.fuzz.generate import WEIGHTS, Case, case  # noqa: E402
 from tests.fuzz.run import bound_of, run_in_process, run_subprocess, verdict  # noqa: E402
 
 RESTART_EVERY = 400   # cases per worker process, to bound what leaks between cases
@@ -160,6 +160,8 @@ def main() -> int:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--subprocess", type=int, default=300,
                         help="of the cases with --timeout, run this many again as real processes")
+    parser.add_argument("--kinds", help="comma-separated kinds to draw from (default: all, by their weights): "
+                        + ", ".join(WEIGHTS))
     parser.add_argument("--keep", metavar="DIR", help="write each failing case as JSON to DIR")
     parser.add_argument("--json", metavar="FILE", help="write the figures as JSON")
     parser.add_argument("--worker", type=int, metavar="FD", help=argparse.SUPPRESS)
@@ -168,7 +170,8 @@ def main() -> int:
         return _worker(args.worker)
 
     rng = random.Random(args.seed)
-    cases = [case(rng) for _ in range(args.cases)]
+    kinds = args.kinds.split(",") if args.kinds else None
+    cases = [case(rng, rng.choice(kinds) if kinds else None) for _ in range(args.cases)]
     start = time.monotonic()
     done = [0]
     lock = threading.Lock()
