@@ -11,6 +11,14 @@
 3. **propagation** after each consistent binding (Algorithm 2): forward checking with
    pose constraints only, by default (section 4.4).
 
+The ``skelcsp`` preset goes beyond the paper where the paper spends motion plans on
+candidates the search later drops (see :class:`SolverOptions`): path constraints are
+**deferred** until every variable has a value that the pose constraints accept, a failed
+path constraint **backjumps** to the deepest variable of its scope (conflict-directed
+backjumping, Prosser 1993, here on top of forward checking), and its failure is kept as a
+**nogood** that forward checking uses to drop the same combination wherever it would
+come back.
+
 The solver is generic: it calls a constraint only as ``c(variables, domains,
 assignments)`` with every variable of the constraint's scope bound (hypothetically during
 propagation), and reads two optional attributes, ``kind`` (``"pose"`` or ``"path"``,
@@ -49,7 +57,7 @@ KINDS = ("pose", "path")
 
 @dataclass(frozen=True)
 class SolverOptions:
-    """How :class:`FeasibilitySolver` searches.
+    """How :class:`FeasibilitySolver` searches; the defaults are the ``skelcsp`` preset.
 
     * ``ordering``: which unbound variable to visit next.
       ``paper``: (priority from the compiler, smallest current domain, declaration order);
@@ -68,6 +76,19 @@ class SolverOptions:
       (``validBasePath(Binit, Breach)``) would otherwise plan a motion to every candidate
       instead of to the few that reach search.
     * ``constraint_ordering``: check pose constraints before path constraints.
+    * ``defer_paths``: check a path constraint not when its last variable is bound but
+      once every variable has a value (a pose-complete assignment: the pose constraints,
+      propagated, accept it). A motion is then only planned for candidates that the rest
+      of the skeleton can be completed with. The deferred checks run shallowest first
+      (by the binding depth of the deepest variable of each scope), so that a failure
+      never discards a path check that passed before it.
+    * ``backjumping``: conflict-directed backjumping. A variable left without values
+      returns to the deepest earlier variable that took part in ruling them out (a failed
+      path constraint: the deepest variable of its scope), skipping the variables in
+      between, whose values played no part.
+    * ``nogoods``: a failed path constraint is remembered as a nogood, a combination of
+      values never bound again: forward checking drops the values that would complete it
+      (no backend call), instead of the search rediscovering it.
     * ``seed``: for ``ordering="random"``.
     * ``timeout``: wall-clock seconds for the whole solve, or ``None``.
     """
@@ -76,6 +97,9 @@ class SolverOptions:
     propagation: str = "pose-fc"
     preprocessing: bool = True
     constraint_ordering: bool = True
+    defer_paths: bool = True
+    backjumping: bool = True
+    nogoods: bool = True
     seed: int = 0
     timeout: float | None = None
 
@@ -90,15 +114,21 @@ class SolverOptions:
             raise ValueError(f"timeout must be None or >= 0 seconds, got {self.timeout!r}")
 
 
-# Section 5.2 compares the paper's method with these two reimplementations.
+# The paper's search checks a path constraint as soon as its variables are bound, with
+# plain chronological backtracking.
+_PAPER_SEARCH = {"defer_paths": False, "backjumping": False, "nogoods": False}
+
+# ``skelcsp`` is this library's method (the defaults); ``paper`` is Lee & Kim's, and section
+# 5.2 compares it with the two reimplementations after it.
 PRESETS: dict[str, SolverOptions] = {
-    "paper": SolverOptions(),
-    "lozano-perez": SolverOptions(ordering="mrv", propagation="ac"),
-    "lagriffoul": SolverOptions(ordering="action", propagation="pose-fc"),
+    "skelcsp": SolverOptions(),
+    "paper": SolverOptions(**_PAPER_SEARCH),
+    "lozano-perez": SolverOptions(ordering="mrv", propagation="ac", **_PAPER_SEARCH),
+    "lagriffoul": SolverOptions(ordering="action", propagation="pose-fc", **_PAPER_SEARCH),
 }
 
 
-def options_from(preset: str = "paper", **overrides: Any) -> SolverOptions:
+def options_from(preset: str = "skelcsp", **overrides: Any) -> SolverOptions:
     """The options of ``preset`` (a key of :data:`PRESETS`) with some fields replaced."""
     if preset not in PRESETS:
         raise ValueError(f"unknown solver preset {preset!r}; expected one of {', '.join(PRESETS)}")
@@ -149,7 +179,9 @@ class SolveReport:
     * ``solution``: the first solution (in declaration order) or None.
     * ``order``: variables in the order they were bound on the way to the solution; without
       one, the static order (``action``, ``random``) or the order they were first visited.
-    * ``nodes``: values tried; ``backtracks``: variables whose values were exhausted.
+    * ``nodes``: values tried; ``backtracks``: variables whose values were exhausted;
+      ``backjumps``: variables left without trying their other values, because a failure
+      below them did not depend on their value (``backjumping``).
     * ``calls``: constraint calls made, by kind (repeats are answered from memory, uncounted).
     * ``removed``: var -> [(value, constraint)] dropped by preprocessing.
     * ``rejections``: var -> {constraint: number of values of var it rejected}, all stages.
@@ -163,6 +195,7 @@ class SolveReport:
     order: list = field(default_factory=list)
     nodes: int = 0
     backtracks: int = 0
+    backjumps: int = 0
     calls: dict = field(default_factory=lambda: {"pose": 0, "path": 0})
     seconds: float = 0.0
     removed: dict = field(default_factory=dict)
@@ -174,7 +207,7 @@ class SolveReport:
 class FeasibilitySolver(Solver):
     """python-constraint solver for skeleton CSPs: ``Problem(FeasibilitySolver(options))``.
 
-    ``options`` is a :class:`SolverOptions`, a preset name or None (the paper's method).
+    ``options`` is a :class:`SolverOptions`, a preset name or None (``skelcsp``).
     ``priority`` maps a variable to its rank for ``ordering="paper"`` (the compiler gives
     (action group, intra-action dependency depth)); ``action_index`` maps a variable to the
     index of its action for ``ordering="action"``. Missing variables rank 0.
@@ -198,7 +231,7 @@ class FeasibilitySolver(Solver):
         action_index: Mapping[Hashable, int] | None = None,
     ):
         if options is None:
-            options = PRESETS["paper"]
+            options = PRESETS["skelcsp"]
         elif isinstance(options, str):
             options = options_from(options)
         self.options: SolverOptions = options
@@ -232,6 +265,17 @@ class _Timeout(Exception):
     pass
 
 
+@dataclass(frozen=True)
+class _Conflict:
+    """Why a subtree holds no solution: the bound variables whose values caused it.
+
+    ``entry`` is the deferred path constraint that failed at the leaf, until it reaches
+    the variable it rejects (the deepest of its scope), which counts the rejection."""
+
+    variables: frozenset
+    entry: _Entry | None = None
+
+
 @dataclass(eq=False)
 class _Entry:
     """A constraint with its scope, as the search sees it."""
@@ -255,6 +299,9 @@ class _Search:
         self.size = {v: len(self.values[v]) for v in self.variables}
         # Which constraint removed each value: the material of failure explanations.
         self.pruned_by: dict[Hashable, list[_Entry | None]] = {v: [None] * self.size[v] for v in self.variables}
+        # ... and the bound variables whose values it was given (backjumping's conflicts).
+        self.pruned_given: dict[Hashable, list[frozenset]] = {v: [_NONE] * self.size[v] for v in self.variables}
+        self.wiped: Hashable | None = None  # the variable the last failed propagation emptied
         self.trail: list[tuple[Hashable, int]] = []  # pruned (var, index), undone on backtrack
         self.assigned: dict[Hashable, int] = {}  # var -> value index, in binding order
         self.current: dict[Hashable, Any] = {}  # var -> value, what constraints are called with
@@ -332,6 +379,13 @@ class _Search:
             if pose_first:
                 entries.sort(key=_kind_rank)
             self.checks[v] = entries
+        # Deferred path constraints are checked at the leaves instead; forward checking
+        # with every constraint checks them anyway, so there is nothing to defer.
+        self.defer = self.options.defer_paths and self.options.propagation != "fc"
+        self.deferred = [e for e in self.entries if e.kind == "path" and e.index not in preprocessed] \
+            if self.defer else []
+        # entry index -> failed combinations (value indices of its scope): the nogoods.
+        self.nogoods: dict[int, list[tuple]] = {}
 
     # -- the run -----------------------------------------------------------------------
     def run(self) -> Iterator[dict]:
@@ -391,37 +445,92 @@ class _Search:
         arcs = [(v, e) for e in self.entries if e.kind == "pose" and len(e.scope) == 2 for v in e.scope]
         return self._revise_all(arcs, 0)
 
-    def _search(self, depth: int) -> Iterator[dict]:
-        """Algorithm 1 (BWP), as a generator so that it can also enumerate."""
+    def _search(self, depth: int):
+        """Algorithm 1 (BWP), as a generator so that it can also enumerate.
+
+        Returns (as the generator's value) None if the subtree yielded a solution, else a
+        :class:`_Conflict`: the bound variables that the failure depends on.
+        """
         if len(self.assigned) == len(self.variables):
+            failed = self._check_deferred()
+            if failed is not None:
+                return _Conflict(frozenset(failed.scope), failed)
             yield {v: self.values[v][self.assigned[v]] for v in self.variables}
-            return
+            return None
         var = self._select()
         self.visited.setdefault(var, None)
         self.report.binding = var
         rejected_here: dict[int, int] = {}
-        went_deeper = False
+        went_deeper = found = False
+        conflict: set = set()
+        # Without backjumping, a deferred path check that fails below var without
+        # involving it fails again for each value of var that gets that far: unless some
+        # other failure happened below, var passes it on.
+        through: set = set()
+        deeper = False
         for i in self._alive(var):
             self.report.nodes += 1
             self._check_time()
             self.assigned[var] = i
             self.current[var] = self.values[var][i]
-            violated = self._first_violation(var)
-            if violated is None:
+            rejected = self._first_violation(var)
+            if rejected is None:
                 mark = len(self.trail)
                 if self._propagate(var, depth):
-                    went_deeper = True
-                    yield from self._search(depth + 1)
+                    below = yield from self._search(depth + 1)
+                    if below is None:
+                        found = went_deeper = True
+                    elif var not in below.variables and self.options.backjumping:
+                        # Nothing var could take changes what failed below: return to the
+                        # deepest variable that can.
+                        self._undo(mark)
+                        del self.assigned[var]
+                        del self.current[var]
+                        self.report.backjumps += 1
+                        return below
+                    elif below.entry is not None and var in below.entry.scope:
+                        rejected = below.entry  # a deferred path check failed on var's value
+                    else:
+                        went_deeper = True
+                        if below.entry is None:
+                            deeper = True
+                        else:
+                            through.add(below.entry)
+                    if below is not None:
+                        conflict |= below.variables
+                else:
+                    conflict |= self._emptied_by(self.wiped)
                 self._undo(mark)
-            else:
-                rejected_here[violated.index] = rejected_here.get(violated.index, 0) + 1
-                self._count_rejection(var, violated)
+            if rejected is not None:
+                rejected_here[rejected.index] = rejected_here.get(rejected.index, 0) + 1
+                self._count_rejection(var, rejected)
+                conflict.update(rejected.scope)
             del self.assigned[var]
             del self.current[var]
+        self.report.backtracks += 1
+        if found:
+            return None
+        # The values forward checking removed before var was chosen failed too.
+        conflict |= self._emptied_by(var)
+        conflict.discard(var)
+        if len(through) == 1 and not deeper:
+            return _Conflict(frozenset(conflict), through.pop())
         if not went_deeper:  # a dead end: every value of var failed its checks or propagation
             self._record(Wipeout(var, self._culprits(var, rejected_here), "search", depth,
                                  self._context(var, rejected_here)))
-        self.report.backtracks += 1
+        return _Conflict(frozenset(conflict))
+
+    def _check_deferred(self) -> _Entry | None:
+        """At a pose-complete assignment, the first deferred path constraint that fails,
+        shallowest first: a failure backjumps to the deepest variable of its scope, and
+        every check before it involves only shallower variables, so stays valid."""
+        if not self.deferred:
+            return None
+        depth = {v: k for k, v in enumerate(self.assigned)}
+        for e in sorted(self.deferred, key=lambda e: max(depth[v] for v in e.scope)):
+            if not self._holds(e, {}):
+                return e
+        return None
 
     # -- choosing a variable -----------------------------------------------------------
     def _select(self) -> Hashable:
@@ -441,29 +550,59 @@ class _Search:
 
     # -- checking and propagating ------------------------------------------------------
     def _first_violation(self, var) -> _Entry | None:
-        """The first constraint on var, now fully bound, that fails (pose before path)."""
+        """The first constraint on var, now fully bound, that fails (pose before path).
+
+        A deferred path constraint is not asked now; with nogoods its remembered
+        failures reject the value (they are answered from memory, no backend call)."""
         for e in self.checks[var]:
-            if all(u in self.assigned for u in e.scope) and not self._holds(e, {}):
+            if not all(u in self.assigned for u in e.scope):
+                continue
+            if self.defer and e.kind == "path":
+                if self.options.nogoods and self._known(e, {}) is False:
+                    return e
+            elif not self._holds(e, {}):
                 return e
         return None
 
     def _propagate(self, var, depth: int) -> bool:
-        """Algorithm 2 (LFC) after binding var: False if some domain is wiped out."""
+        """Algorithm 2 (LFC) after binding var: False if some domain is wiped out (then
+        ``self.wiped`` says which)."""
         mode = self.options.propagation
-        if mode == "none":
-            return True
-        single, double = [], []
+        single, double, learned = [], [], []
         for e in self.checks[var]:
-            if e.kind == "path" and mode != "fc":
-                continue
             free = self._free(e)
+            if e.kind == "path" and mode != "fc":
+                if len(free) == 1 and e.index in self.nogoods:
+                    learned.append((free[0], e))
+                continue
+            if mode == "none":
+                continue
             if len(free) == 1:
                 single.append((free[0], e))
             elif len(free) == 2 and mode == "ac":
                 double += [(free[0], e), (free[1], e)]
         # Forward-checking arcs first: they are cheaper and shrink the domains the
         # two-variable arcs then search for supports.
-        return self._revise_all(single + double, depth)
+        if not self._revise_all(single + double, depth):
+            return False
+        for u, e in learned:
+            if self._drop_nogoods(u, e) and self.size[u] == 0:
+                self.wiped = u
+                self._record(Wipeout(u, self._culprits(u), "search", depth, self._context(u)))
+                return False
+        return True
+
+    def _drop_nogoods(self, u, e: _Entry) -> bool:
+        """Remove the values of u that complete a remembered failure of e; True if any."""
+        where = e.scope.index(u)
+        bound = [(k, self.assigned[w]) for k, w in enumerate(e.scope) if w != u]
+        changed = False
+        for failed in self.nogoods[e.index]:
+            i = failed[where]
+            if self.alive[u][i] and all(failed[k] == j for k, j in bound):
+                self._prune(u, i, e)
+                changed = True
+        return changed
 
     def _revise_all(self, arcs: list, depth: int) -> bool:
         """Revise arcs (variable, constraint); with ``ac``, to a fixpoint (AC-3)."""
@@ -476,6 +615,7 @@ class _Search:
             if not self._revise(u, e):
                 continue
             if self.size[u] == 0:
+                self.wiped = u
                 self._record(Wipeout(u, self._culprits(u), "search", depth, self._context(u)))
                 return False
             if maintain:
@@ -509,13 +649,22 @@ class _Search:
             else:
                 ok = self._holds(e, {u: i})
             if not ok:
-                self._prune(u, i, e)
+                # Without support the value also depends on what removed w's values:
+                # blame every bound variable (sound, if coarse).
+                self._prune(u, i, e, given=frozenset(self.assigned) if others else None)
                 changed = True
         return changed
 
+    def _key(self, e: _Entry, hypothetical: dict[Hashable, int]) -> tuple:
+        return (e.index, tuple(hypothetical[v] if v in hypothetical else self.assigned[v] for v in e.scope))
+
+    def _known(self, e: _Entry, hypothetical: dict[Hashable, int]) -> bool | None:
+        """What e answered before under this binding, or None if it was never asked."""
+        return self.known.get(self._key(e, hypothetical))
+
     def _holds(self, e: _Entry, hypothetical: dict[Hashable, int]) -> bool:
         """Ask e, with the current binding plus ``hypothetical`` (var -> value index)."""
-        key = (e.index, tuple(hypothetical[v] if v in hypothetical else self.assigned[v] for v in e.scope))
+        key = self._key(e, hypothetical)
         verdict = self.known.get(key)
         if verdict is None:
             self._check_time()
@@ -524,6 +673,8 @@ class _Search:
                 assignments[v] = self.values[v][i]
             self.report.calls[e.kind] += 1
             verdict = self.known[key] = bool(e.constraint(e.variables, self.domains, assignments))
+            if not verdict and e.kind == "path" and self.options.nogoods:
+                self.nogoods.setdefault(e.index, []).append(key[1])
         return verdict
 
     # -- domains -----------------------------------------------------------------------
@@ -533,13 +684,24 @@ class _Search:
     def _free(self, e: _Entry) -> list:
         return [v for v in e.scope if v not in self.assigned]
 
-    def _prune(self, var, i: int, e: _Entry, undoable: bool = True) -> None:
+    def _prune(self, var, i: int, e: _Entry, undoable: bool = True, given: frozenset | None = None) -> None:
         self.alive[var][i] = False
         self.size[var] -= 1
         self.pruned_by[var][i] = e
+        if undoable:
+            # The values e was given: the rest of its scope, all bound.
+            self.pruned_given[var][i] = given if given is not None else frozenset(e.scope) - {var}
         self._count_rejection(var, e)
         if undoable:
             self.trail.append((var, i))
+
+    def _emptied_by(self, var) -> set:
+        """The bound variables whose values removed var's values (its conflict set)."""
+        out: set = set()
+        for i, a in enumerate(self.alive[var]):
+            if not a:
+                out |= self.pruned_given[var][i]
+        return out
 
     def _undo(self, mark: int) -> None:
         while len(self.trail) > mark:
@@ -547,6 +709,7 @@ class _Search:
             self.alive[var][i] = True
             self.size[var] += 1
             self.pruned_by[var][i] = None
+            self.pruned_given[var][i] = _NONE
 
     def _count_rejection(self, var, e: _Entry) -> None:
         counts = self.rejected.setdefault(var, {})
@@ -592,6 +755,9 @@ class _Search:
                 if u != var and u in self.current:
                     context[u] = self.current[u]
         return context
+
+
+_NONE: frozenset = frozenset()
 
 
 def _as_tuple(priority) -> tuple:

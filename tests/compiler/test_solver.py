@@ -44,12 +44,24 @@ class Pred(Constraint):
         pass
 
 
+# Every combination of the paper's switches with the paper's search, and every
+# combination of the search switches (deferred path checks, backjumping, nogoods) with
+# every ordering and propagation.
+PAPER_SEARCH = {"defer_paths": False, "backjumping": False, "nogoods": False}
 ALL_OPTIONS = [
-    SolverOptions(ordering=o, propagation=p, preprocessing=pre, constraint_ordering=co, seed=3)
+    SolverOptions(ordering=o, propagation=p, preprocessing=pre, constraint_ordering=co, seed=3, **PAPER_SEARCH)
     for o in ("paper", "action", "mrv", "degree", "random")
     for p in ("pose-fc", "fc", "ac", "none")
     for pre in (True, False)
     for co in (True, False)
+] + [
+    SolverOptions(ordering=o, propagation=p, defer_paths=defer, backjumping=jump, nogoods=learn, seed=3)
+    for o in ("paper", "action", "mrv", "degree", "random")
+    for p in ("pose-fc", "fc", "ac", "none")
+    for defer in (True, False)
+    for jump in (True, False)
+    for learn in (True, False)
+    if defer or jump or learn
 ]
 
 
@@ -472,10 +484,11 @@ def test_random_ordering_is_seed_deterministic():
 
 
 def test_presets_and_options():
-    assert PRESETS["paper"] == SolverOptions()
-    assert PRESETS["lozano-perez"].ordering == "mrv" and PRESETS["lozano-perez"].propagation == "ac"
-    assert PRESETS["lagriffoul"].ordering == "action" and PRESETS["lagriffoul"].propagation == "pose-fc"
-    assert options_from("lagriffoul", seed=4) == SolverOptions(ordering="action", seed=4)
+    assert PRESETS["skelcsp"] == SolverOptions() == options_from() == FeasibilitySolver().options
+    assert PRESETS["paper"] == SolverOptions(**PAPER_SEARCH)
+    assert PRESETS["lozano-perez"] == SolverOptions(ordering="mrv", propagation="ac", **PAPER_SEARCH)
+    assert PRESETS["lagriffoul"] == SolverOptions(ordering="action", propagation="pose-fc", **PAPER_SEARCH)
+    assert options_from("lagriffoul", seed=4) == SolverOptions(ordering="action", seed=4, **PAPER_SEARCH)
     assert FeasibilitySolver("lozano-perez").options == PRESETS["lozano-perez"]
     with pytest.raises(ValueError, match="unknown solver preset"):
         options_from("nope")
