@@ -18,13 +18,13 @@ from skelcsp.compiler._replay import ReplayReport, replay
 from skelcsp.compiler._result import Result
 from skelcsp.compiler._robots import load_robots
 from skelcsp.compiler._sampling import PoseCandidate, placement_grid
-from skelcsp.compiler._solver import ORDERINGS, PRESETS, PROPAGATIONS, SolverOptions, options_from
+from skelcsp.compiler._solver import ORDERINGS, PATH_CHECKS, PRESETS, PROPAGATIONS, SolverOptions, options_from
 from skelcsp.compiler._trajectory import (TRAJECTORY_SCHEMA, Trajectory, read_trajectories, timestamps,
                                           trajectory_document)
 from skelcsp.compiler._verify import Disagreement, verify
 
 __all__ = ["compile_skeleton", "check", "Progress", "verify", "CompiledProblem", "Result", "Disagreement",
            "PoseCandidate", "placement_grid", "SolverOptions", "PRESETS", "ORDERINGS", "PROPAGATIONS",
-           "options_from", "load_robots", "load_domain", "load_catalogue", "VerdictMemo", "check_scene",
-           "scene_problems", "PredicateConstraint", "resolve", "Trajectory", "trajectory_document",
+           "PATH_CHECKS", "options_from", "load_robots", "load_domain", "load_catalogue", "VerdictMemo",
+           "check_scene", "scene_problems", "PredicateConstraint", "resolve", "Trajectory", "trajectory_document",
            "read_trajectories", "timestamps", "replay", "ReplayReport", "TRAJECTORY_SCHEMA"]

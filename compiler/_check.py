@@ -57,7 +57,8 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     model = compiled.model
     stats = {
         "pose_checks": memo.calls["pose"], "path_checks": memo.calls["path"],
-        "cache_hits": memo.hits, "backtracks": report.backtracks, "nodes": report.nodes,
+        "cache_hits": memo.hits, "backtracks": report.backtracks, "backjumps": report.backjumps,
+        "nodes": report.nodes,
         "seconds": round(seconds, 4),
         "seconds_by_kind": {k: round(v, 4) for k, v in sorted(memo.seconds.items())},
         "variables": len(model.variables), "constraints": len(model.constraints),

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import random
 import time
-from collections import deque
+from collections import Counter, deque
 from collections.abc import Hashable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -46,10 +46,11 @@ from typing import Any
 from constraint.solvers import Solver
 
 __all__ = ["FeasibilitySolver", "SolverOptions", "SolveReport", "Wipeout", "PRESETS", "ORDERINGS", "PROPAGATIONS",
-           "options_from"]
+           "PATH_CHECKS", "options_from"]
 
 #: The values of :attr:`SolverOptions.ordering`.
 ORDERINGS = ("paper", "action", "mrv", "degree", "random")
+PATH_CHECKS = ("on-bind", "group", "pose-complete")
 #: The values of :attr:`SolverOptions.propagation`.
 PROPAGATIONS = ("pose-fc", "fc", "ac", "none")
 KINDS = ("pose", "path")
@@ -76,12 +77,17 @@ class SolverOptions:
       (``validBasePath(Binit, Breach)``) would otherwise plan a motion to every candidate
       instead of to the few that reach search.
     * ``constraint_ordering``: check pose constraints before path constraints.
-    * ``defer_paths``: check a path constraint not when its last variable is bound but
-      once every variable has a value (a pose-complete assignment: the pose constraints,
-      propagated, accept it). A motion is then only planned for candidates that the rest
-      of the skeleton can be completed with. The deferred checks run shallowest first
-      (by the binding depth of the deepest variable of each scope), so that a failure
-      never discards a path check that passed before it.
+    * ``path_checks``: when a path constraint is checked.
+      ``on-bind``: as soon as its variables are bound (the paper);
+      ``group``: once every variable of the priority group of its deepest variable (the
+      compiler's action group) is bound as well: a motion is planned only once the
+      action it belongs to has poses for all its references;
+      ``pose-complete``: once every variable has a value (the pose constraints,
+      propagated, accept the whole assignment): a motion is planned only for candidates
+      that the rest of the skeleton can be completed with.
+      Deferred checks run shallowest first (by the binding depth of the deepest variable
+      of each scope), so that a failure never discards a path check that passed before
+      it.
     * ``backjumping``: conflict-directed backjumping. A variable left without values
       returns to the deepest earlier variable that took part in ruling them out (a failed
       path constraint: the deepest variable of its scope), skipping the variables in
@@ -97,7 +103,7 @@ class SolverOptions:
     propagation: str = "pose-fc"
     preprocessing: bool = True
     constraint_ordering: bool = True
-    defer_paths: bool = True
+    path_checks: str = "group"
     backjumping: bool = True
     nogoods: bool = True
     seed: int = 0
@@ -110,13 +116,17 @@ class SolverOptions:
             raise ValueError(
                 f"unknown propagation {self.propagation!r}; expected one of {', '.join(PROPAGATIONS)}"
             )
+        if self.path_checks not in PATH_CHECKS:
+            raise ValueError(
+                f"unknown path_checks {self.path_checks!r}; expected one of {', '.join(PATH_CHECKS)}"
+            )
         if self.timeout is not None and not self.timeout >= 0:
             raise ValueError(f"timeout must be None or >= 0 seconds, got {self.timeout!r}")
 
 
 # The paper's search checks a path constraint as soon as its variables are bound, with
 # plain chronological backtracking.
-_PAPER_SEARCH = {"defer_paths": False, "backjumping": False, "nogoods": False}
+_PAPER_SEARCH = {"path_checks": "on-bind", "backjumping": False, "nogoods": False}
 
 # ``skelcsp`` is this library's method (the defaults); ``paper`` is Lee & Kim's, and section
 # 5.2 compares it with the two reimplementations after it.
@@ -381,11 +391,18 @@ class _Search:
             self.checks[v] = entries
         # Deferred path constraints are checked at the leaves instead; forward checking
         # with every constraint checks them anyway, so there is nothing to defer.
-        self.defer = self.options.defer_paths and self.options.propagation != "fc"
+        self.defer = self.options.path_checks != "on-bind" and self.options.propagation != "fc"
         self.deferred = [e for e in self.entries if e.kind == "path" and e.index not in preprocessed] \
             if self.defer else []
+        # With path_checks="group": the variables of each priority group, whose binding
+        # completes it.
+        self.group_of = {v: self.priority[v][0] for v in self.variables}
+        self.group_members: dict = {}
+        for v in self.variables:
+            self.group_members.setdefault(self.group_of[v], []).append(v)
         # entry index -> failed combinations (value indices of its scope): the nogoods.
         self.nogoods: dict[int, list[tuple]] = {}
+        self.path_failures: Counter = Counter()  # entry index -> failed checks
 
     # -- the run -----------------------------------------------------------------------
     def run(self) -> Iterator[dict]:
@@ -445,16 +462,19 @@ class _Search:
         arcs = [(v, e) for e in self.entries if e.kind == "pose" and len(e.scope) == 2 for v in e.scope]
         return self._revise_all(arcs, 0)
 
-    def _search(self, depth: int):
-        """Algorithm 1 (BWP), as a generator so that it can also enumerate.
+    def _search(self, depth: int, last=None):
+        """Algorithm 1 (BWP), as a generator so that it can also enumerate; ``last`` is
+        the variable bound just before.
 
         Returns (as the generator's value) None if the subtree yielded a solution, else a
         :class:`_Conflict`: the bound variables that the failure depends on.
         """
-        if len(self.assigned) == len(self.variables):
+        complete = len(self.assigned) == len(self.variables)
+        if self.deferred and (complete or self._group_done(last)):
             failed = self._check_deferred()
             if failed is not None:
                 return _Conflict(frozenset(failed.scope), failed)
+        if complete:
             yield {v: self.values[v][self.assigned[v]] for v in self.variables}
             return None
         var = self._select()
@@ -477,7 +497,7 @@ class _Search:
             if rejected is None:
                 mark = len(self.trail)
                 if self._propagate(var, depth):
-                    below = yield from self._search(depth + 1)
+                    below = yield from self._search(depth + 1, var)
                     if below is None:
                         found = went_deeper = True
                     elif var not in below.variables and self.options.backjumping:
@@ -520,14 +540,30 @@ class _Search:
                                  self._context(var, rejected_here)))
         return _Conflict(frozenset(conflict))
 
+    def _group_done(self, last) -> bool:
+        """Whether binding ``last`` completed its group (with ``path_checks="group"``)."""
+        if last is None or self.options.path_checks != "group":
+            return False
+        return all(v in self.assigned for v in self.group_members[self.group_of[last]])
+
     def _check_deferred(self) -> _Entry | None:
-        """At a pose-complete assignment, the first deferred path constraint that fails,
-        shallowest first: a failure backjumps to the deepest variable of its scope, and
-        every check before it involves only shallower variables, so stays valid."""
+        """At a pose-complete assignment (or group), the first deferred path constraint,
+        among those whose variables are bound, that fails.
+
+        A pass followed by a failure that changes one of its variables was spent for
+        nothing, so the likeliest failures go first: the constraints that failed before
+        in this search (most failures first), then shallowest first (by the deepest
+        variable of each scope: a failure backjumps to the deepest variable of its scope,
+        so every check before it, which involves only shallower variables, stays valid),
+        and among checks on the same deepest variable the widest scope, the most
+        constrained motion (from one sampled pose to another rather than to a fixed
+        one)."""
         if not self.deferred:
             return None
         depth = {v: k for k, v in enumerate(self.assigned)}
-        for e in sorted(self.deferred, key=lambda e: max(depth[v] for v in e.scope)):
+        ready = [e for e in self.deferred if all(v in depth for v in e.scope)]
+        failed = self.path_failures
+        for e in sorted(ready, key=lambda e: (-failed[e.index], max(depth[v] for v in e.scope), -len(e.scope))):
             if not self._holds(e, {}):
                 return e
         return None
@@ -673,8 +709,10 @@ class _Search:
                 assignments[v] = self.values[v][i]
             self.report.calls[e.kind] += 1
             verdict = self.known[key] = bool(e.constraint(e.variables, self.domains, assignments))
-            if not verdict and e.kind == "path" and self.options.nogoods:
-                self.nogoods.setdefault(e.index, []).append(key[1])
+            if not verdict and e.kind == "path":
+                self.path_failures[e.index] += 1
+                if self.options.nogoods:
+                    self.nogoods.setdefault(e.index, []).append(key[1])
         return verdict
 
     # -- domains -----------------------------------------------------------------------

@@ -21,7 +21,7 @@ def _compiled(skeleton, scene, domain) -> CompiledProblem:
 
 def check(skeleton: str | Path | CompiledProblem | None = None, *, scene: str | Path | None = None,
           domain: str | Path | None = None, backend: str = "pybullet", seed: int = 0,
-          preset: str = "paper", **options) -> Result:
+          preset: str = "skelcsp", **options) -> Result:
     """Check a skeleton's motion feasibility on a backend plugin.
 
     ``skeleton`` is a skeleton file (YAML or Fast Downward plan text), a
@@ -31,7 +31,7 @@ def check(skeleton: str | Path | CompiledProblem | None = None, *, scene: str | 
     :class:`~skelcsp.schemas.errors.InputError` on bad input.
 
     >>> import skelcsp
-    >>> skelcsp.check().status            # the paper's Table 2 example  # doctest: +SKIP
+    >>> skelcsp.check().status            # the built-in example (the paper's Table 2)  # doctest: +SKIP
     'feasible'
     """
     compiled = _compiled(skeleton, scene, domain)
@@ -42,7 +42,7 @@ def check(skeleton: str | Path | CompiledProblem | None = None, *, scene: str | 
 
 def verify(skeleton: str | Path | CompiledProblem | None = None, *, scene: str | Path | None = None,
            domain: str | Path | None = None, backend: str = "pybullet", against: str = "dart",
-           seed: int = 0, preset: str = "paper", **options):
+           seed: int = 0, preset: str = "skelcsp", **options):
     """Solve on ``backend``, then re-check every constraint of the solution on ``against``.
 
     Returns ``(result, checked, disagreements)``: the verdict on ``backend``, the number of

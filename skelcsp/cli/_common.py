@@ -22,15 +22,23 @@ def add_inputs(p: argparse.ArgumentParser) -> None:
 
 def add_solver(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("solver")
-    from skelcsp.compiler import ORDERINGS, PRESETS, PROPAGATIONS
+    from skelcsp.compiler import ORDERINGS, PATH_CHECKS, PRESETS, PROPAGATIONS
 
-    g.add_argument("--preset", default="paper", choices=list(PRESETS),
-                   help="solver configuration (default: paper)")
+    g.add_argument("--preset", default="skelcsp", choices=list(PRESETS),
+                   help="solver configuration (default: skelcsp; paper, lozano-perez and "
+                        "lagriffoul are the methods of the paper's evaluation)")
     g.add_argument("--ordering", choices=ORDERINGS)
     g.add_argument("--propagation", choices=PROPAGATIONS)
     g.add_argument("--no-preprocessing", action="store_true", help="skip node consistency")
     g.add_argument("--no-constraint-ordering", action="store_true",
                    help="check constraints in declaration order, not pose before path")
+    g.add_argument("--path-checks", choices=PATH_CHECKS,
+                   help="when a path constraint is checked: as soon as its variables are bound "
+                        "(on-bind), once their action group has poses (group), or once every "
+                        "variable has one (pose-complete)")
+    g.add_argument("--no-backjumping", action="store_true", help="backtrack chronologically")
+    g.add_argument("--no-nogoods", action="store_true",
+                   help="do not prune with the failed path checks remembered")
 
 
 def solver_options(args):
@@ -46,6 +54,12 @@ def solver_options(args):
         overrides["preprocessing"] = False
     if args.no_constraint_ordering:
         overrides["constraint_ordering"] = False
+    if args.path_checks:
+        overrides["path_checks"] = args.path_checks
+    if args.no_backjumping:
+        overrides["backjumping"] = False
+    if args.no_nogoods:
+        overrides["nogoods"] = False
     return options_from(args.preset, **overrides)
 
 

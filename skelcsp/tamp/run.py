@@ -45,6 +45,6 @@ def plan_and_check(domain: str | Path, problem: str | Path, *, scene: str | Path
     check_against_pddl(loaded, task, names)
     with open_backend(backend, scene_model, robots, seed=seed, **(backend_options or {})) as instance:
         return run_loop(task, loaded, scene_model, robots, instance,
-                        options if options is not None else options_from("paper", seed=seed),
+                        options if options is not None else options_from("skelcsp", seed=seed),
                         max_plans=max_plans, planner=planner, planner_timeout=planner_timeout,
                         on_attempt=on_attempt)

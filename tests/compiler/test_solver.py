@@ -47,7 +47,7 @@ class Pred(Constraint):
 # Every combination of the paper's switches with the paper's search, and every
 # combination of the search switches (deferred path checks, backjumping, nogoods) with
 # every ordering and propagation.
-PAPER_SEARCH = {"defer_paths": False, "backjumping": False, "nogoods": False}
+PAPER_SEARCH = {"path_checks": "on-bind", "backjumping": False, "nogoods": False}
 ALL_OPTIONS = [
     SolverOptions(ordering=o, propagation=p, preprocessing=pre, constraint_ordering=co, seed=3, **PAPER_SEARCH)
     for o in ("paper", "action", "mrv", "degree", "random")
@@ -55,13 +55,13 @@ ALL_OPTIONS = [
     for pre in (True, False)
     for co in (True, False)
 ] + [
-    SolverOptions(ordering=o, propagation=p, defer_paths=defer, backjumping=jump, nogoods=learn, seed=3)
+    SolverOptions(ordering=o, propagation=p, path_checks=paths, backjumping=jump, nogoods=learn, seed=3)
     for o in ("paper", "action", "mrv", "degree", "random")
     for p in ("pose-fc", "fc", "ac", "none")
-    for defer in (True, False)
+    for paths in ("on-bind", "group", "pose-complete")
     for jump in (True, False)
     for learn in (True, False)
-    if defer or jump or learn
+    if paths != "on-bind" or jump or learn
 ]
 
 
@@ -514,3 +514,110 @@ def test_report_is_a_fresh_dataclass_per_solve():
     p.getSolution()
     assert isinstance(first, SolveReport) and p.getSolver().report is not first
     assert first.calls == {"pose": 0, "path": 0} and first.nodes == 1
+
+
+# -- the skelcsp search: deferred path checks, backjumping, nogoods ----------------------
+
+
+def test_deferred_path_checks_wait_for_a_pose_complete_assignment():
+    # x=1 leaves y without values; the paper plans x's path first, skelcsp does not.
+    path = Pred(lambda x: True, kind="path", name="path")
+    pose = Pred(lambda x, y: y == x, name="pose")
+    domains = {"x": [1, 2], "y": [2, 3]}
+    constraints = [(path, ["x"]), (pose, ["x", "y"])]
+    priority = {"x": 0, "y": 1}
+    p = make_problem(domains, constraints, PRESETS["paper"], priority=priority)
+    assert p.getSolution() == {"x": 2, "y": 2}
+    assert path.calls == [(1,), (2,)]
+    path.calls.clear()
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    assert p.getSolution() == {"x": 2, "y": 2}
+    assert path.calls == [(2,)]
+
+
+def test_deferred_checks_run_shallowest_first_widest_first_among_ties():
+    order = []
+
+    def path(name, result=True):
+        return Pred(lambda *args: order.append(name) or result, kind="path", name=name)
+
+    domains = {"a": [1], "b": [1], "c": [1]}
+    constraints = [(path("bc"), ["b", "c"]), (path("c"), ["c"]), (path("abc"), ["a", "b", "c"]),
+                   (path("ab"), ["a", "b"]), (path("a"), ["a"])]
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority={"a": 0, "b": 1, "c": 2})
+    assert p.getSolution() == {"a": 1, "b": 1, "c": 1}
+    assert order == ["a", "ab", "abc", "bc", "c"]
+
+
+def _jump_probe():
+    # a's first value fails a path constraint that only a's value decides; b and c have
+    # nothing to do with it.
+    fail = Pred(lambda a: a == 2, kind="path", name="fail")
+    domains = {"a": [1, 2], "b": [1, 2, 3], "c": [1, 2, 3]}
+    return domains, [(fail, ["a"])], fail, {"a": 0, "b": 1, "c": 2}
+
+
+def test_a_failed_path_check_backjumps_to_the_deepest_variable_of_its_scope():
+    domains, constraints, fail, priority = _jump_probe()
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    assert p.getSolution() == {"a": 2, "b": 1, "c": 1}
+    report = p.getSolver().report
+    assert fail.calls == [(1,), (2,)]
+    assert report.backjumps == 2  # c and b, left without trying their other values
+    assert report.nodes == 6      # a, b, c twice
+    chronological = make_problem(domains, constraints, options_from(backjumping=False), priority=priority)
+    assert chronological.getSolution() == {"a": 2, "b": 1, "c": 1}
+    assert chronological.getSolver().report.nodes > report.nodes
+
+
+def test_without_backjumping_a_failure_is_passed_up_to_the_variable_it_rejects():
+    domains, constraints, fail, priority = _jump_probe()
+    domains["a"] = [1]
+    p = make_problem(domains, constraints, options_from(backjumping=False), priority=priority)
+    assert p.getSolution() is None
+    report = p.getSolver().report
+    assert report.failure == Wipeout("a", (fail,), "search", 0, {})
+    assert report.rejections == {"a": {fail: 1}}
+
+
+def test_backjumping_over_a_wipeout_returns_to_its_cause():
+    # Binding c=1 leaves d without values because of a; b plays no part, so the search
+    # goes back to a, not to b.
+    ad = Pred(lambda a, c, d: a == 2 or c != 1 or d == 9, name="acd")
+    domains = {"a": [1, 2], "b": [1, 2, 3], "c": [1], "d": [1, 2]}
+    priority = {"a": 0, "b": 1, "c": 2, "d": 3}
+    p = make_problem(domains, [(ad, ["a", "c", "d"])], PRESETS["skelcsp"], priority=priority)
+    assert p.getSolution() == {"a": 2, "b": 1, "c": 1, "d": 1}
+    assert p.getSolver().report.backjumps == 1
+    assert p.getSolver().report.nodes == 7  # a, b, c, then a again and the solution
+    chronological = make_problem(domains, [(ad, ["a", "c", "d"])], options_from(backjumping=False),
+                                 priority=priority)
+    chronological.getSolution()
+    assert chronological.getSolver().report.nodes == 11  # c under each value of b first
+
+
+def test_a_learned_nogood_is_never_bound_again():
+    # (b=1, c=1) fails its path check. Later d fails for a=1 and the search goes back to
+    # a; under a=2 forward checking drops c=1 for b=1 (the nogood), so the search never
+    # binds b=1, c=1 again, and with it never reaches d under b=1.
+    bc = Pred(lambda b, c: b != 1, kind="path", name="bc")
+    ad = Pred(lambda a, d: a != 1, kind="path", name="ad")
+    domains = {"a": [1, 2], "b": [1, 2], "c": [1], "d": [1]}
+    priority = {"a": 0, "b": 1, "c": 2, "d": 3}
+    constraints = [(bc, ["b", "c"]), (ad, ["a", "d"])]
+    learned = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    forgetful = make_problem(domains, constraints, options_from(nogoods=False), priority=priority)
+    for p in (learned, forgetful):
+        clear(constraints)
+        assert p.getSolution() == {"a": 2, "b": 2, "c": 1, "d": 1}
+        assert bc.calls == [(1, 1), (2, 1)] and ad.calls == [(1, 1), (2, 1)]  # each asked once
+    # a=1: b=1 c=1 d=1, b=2 c=1 d=1; a=2: b=1 (c=1 dropped), b=2 c=1 d=1.
+    assert learned.getSolver().report.nodes == 12
+    assert forgetful.getSolver().report.nodes == 14  # binds b=1, c=1 and d again under a=2
+
+
+def test_backjumping_enumerates_every_solution():
+    # A solution below a variable forbids jumping over it, whatever fails later.
+    domains, constraints, fail, priority = _jump_probe()
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    assert len(p.getSolutions()) == 9
