@@ -50,6 +50,7 @@ __all__ = ["FeasibilitySolver", "SolverOptions", "SolveReport", "Wipeout", "PRES
 
 #: The values of :attr:`SolverOptions.ordering`.
 ORDERINGS = ("paper", "action", "mrv", "degree", "random")
+#: The values of :attr:`SolverOptions.path_checks`.
 PATH_CHECKS = ("on-bind", "group", "pose-complete")
 #: The values of :attr:`SolverOptions.propagation`.
 PROPAGATIONS = ("pose-fc", "fc", "ac", "none")

@@ -519,18 +519,20 @@ def test_report_is_a_fresh_dataclass_per_solve():
 # -- the skelcsp search: deferred path checks, backjumping, nogoods ----------------------
 
 
-def test_deferred_path_checks_wait_for_a_pose_complete_assignment():
-    # x=1 leaves y without values; the paper plans x's path first, skelcsp does not.
+@pytest.mark.parametrize("paths", ["group", "pose-complete"])
+def test_deferred_path_checks_wait_for_poses(paths):
+    # x=1 leaves y (in x's priority group) without values; the paper plans x's path
+    # first, skelcsp does not.
     path = Pred(lambda x: True, kind="path", name="path")
     pose = Pred(lambda x, y: y == x, name="pose")
     domains = {"x": [1, 2], "y": [2, 3]}
     constraints = [(path, ["x"]), (pose, ["x", "y"])]
-    priority = {"x": 0, "y": 1}
+    priority = {"x": (0, 0), "y": (0, 1)}
     p = make_problem(domains, constraints, PRESETS["paper"], priority=priority)
     assert p.getSolution() == {"x": 2, "y": 2}
     assert path.calls == [(1,), (2,)]
     path.calls.clear()
-    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    p = make_problem(domains, constraints, options_from(path_checks=paths), priority=priority)
     assert p.getSolution() == {"x": 2, "y": 2}
     assert path.calls == [(2,)]
 
@@ -544,9 +546,47 @@ def test_deferred_checks_run_shallowest_first_widest_first_among_ties():
     domains = {"a": [1], "b": [1], "c": [1]}
     constraints = [(path("bc"), ["b", "c"]), (path("c"), ["c"]), (path("abc"), ["a", "b", "c"]),
                    (path("ab"), ["a", "b"]), (path("a"), ["a"])]
-    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority={"a": 0, "b": 1, "c": 2})
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority={"a": (0, 0), "b": (0, 1), "c": (0, 2)})
     assert p.getSolution() == {"a": 1, "b": 1, "c": 1}
     assert order == ["a", "ab", "abc", "bc", "c"]
+
+
+def test_group_deferral_checks_a_group_once_its_variables_are_bound():
+    # a and b form group 0, c group 1: a's and (a, b)'s paths are planned after b is
+    # bound, before c; c's after c.
+    order = []
+
+    def path(name):
+        return Pred(lambda *args: order.append(name) or True, kind="path", name=name)
+
+    def pose(name):
+        return Pred(lambda *args: order.append(name) or True, name=name)
+
+    domains = {"a": [1], "b": [1], "c": [1]}
+    constraints = [(path("a"), ["a"]), (path("ab"), ["a", "b"]), (path("c"), ["c"]), (pose("bc"), ["b", "c"])]
+    priority = {"a": (0, 0), "b": (0, 1), "c": (1, 0)}
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    assert p.getSolution() == {"a": 1, "b": 1, "c": 1}
+    assert order == ["bc", "a", "ab", "c"]  # bc: forward checking after b
+    order.clear()
+    p = make_problem(domains, constraints, options_from(path_checks="pose-complete"), priority=priority)
+    p.getSolution()
+    assert order == ["bc", "a", "ab", "c"] and p.getSolver().report.nodes == 3
+
+
+def test_failed_path_checks_go_first_next_time():
+    # After (b=1, c=1) failed "bc", the next pose-complete assignment checks "bc" before
+    # the shallower "a".
+    order = []
+
+    def path(name, func):
+        return Pred(lambda *args: order.append((name, args)) or func(*args), kind="path", name=name)
+
+    domains = {"a": [1], "b": [1], "c": [1, 2]}
+    constraints = [(path("a", lambda a: True), ["a"]), (path("bc", lambda b, c: c == 2), ["b", "c"])]
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority={"a": 0, "b": 0, "c": 1})
+    assert p.getSolution() == {"a": 1, "b": 1, "c": 2}
+    assert order == [("a", (1,)), ("bc", (1, 1)), ("bc", (1, 2))]
 
 
 def _jump_probe():
@@ -554,7 +594,7 @@ def _jump_probe():
     # nothing to do with it.
     fail = Pred(lambda a: a == 2, kind="path", name="fail")
     domains = {"a": [1, 2], "b": [1, 2, 3], "c": [1, 2, 3]}
-    return domains, [(fail, ["a"])], fail, {"a": 0, "b": 1, "c": 2}
+    return domains, [(fail, ["a"])], fail, {"a": (0, 0), "b": (0, 1), "c": (0, 2)}
 
 
 def test_a_failed_path_check_backjumps_to_the_deepest_variable_of_its_scope():
@@ -585,7 +625,7 @@ def test_backjumping_over_a_wipeout_returns_to_its_cause():
     # goes back to a, not to b.
     ad = Pred(lambda a, c, d: a == 2 or c != 1 or d == 9, name="acd")
     domains = {"a": [1, 2], "b": [1, 2, 3], "c": [1], "d": [1, 2]}
-    priority = {"a": 0, "b": 1, "c": 2, "d": 3}
+    priority = {"a": (0, 0), "b": (0, 1), "c": (0, 2), "d": (0, 3)}
     p = make_problem(domains, [(ad, ["a", "c", "d"])], PRESETS["skelcsp"], priority=priority)
     assert p.getSolution() == {"a": 2, "b": 1, "c": 1, "d": 1}
     assert p.getSolver().report.backjumps == 1
@@ -603,7 +643,7 @@ def test_a_learned_nogood_is_never_bound_again():
     bc = Pred(lambda b, c: b != 1, kind="path", name="bc")
     ad = Pred(lambda a, d: a != 1, kind="path", name="ad")
     domains = {"a": [1, 2], "b": [1, 2], "c": [1], "d": [1]}
-    priority = {"a": 0, "b": 1, "c": 2, "d": 3}
+    priority = {"a": (0, 0), "b": (0, 1), "c": (0, 2), "d": (0, 3)}
     constraints = [(bc, ["b", "c"]), (ad, ["a", "d"])]
     learned = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
     forgetful = make_problem(domains, constraints, options_from(nogoods=False), priority=priority)
