@@ -104,7 +104,7 @@ class SolverOptions:
     propagation: str = "pose-fc"
     preprocessing: bool = True
     constraint_ordering: bool = True
-    path_checks: str = "group"
+    path_checks: str = "pose-complete"
     backjumping: bool = True
     nogoods: bool = True
     seed: int = 0

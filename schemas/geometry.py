@@ -40,7 +40,33 @@ RESTING_CLEARANCE = 0.001
 
 def _round(values) -> tuple[float, ...]:
     # `+ 0.0` folds -0.0 into 0.0 so equal poses hash equal.
-    return tuple(round(float(v), _DIGITS) + 0.0 for v in values)
+    return tuple([round(v, _DIGITS) + 0.0 for v in map(float, values)])
+
+
+# Pose algebra is quaternion arithmetic in plain Python: the solver asks thousands of
+# pose checks whose arguments are compositions of candidate poses, and a 4x4 matrix
+# product through numpy costs about ten times as much for the same digits.
+def _unit(q) -> tuple[float, float, float, float]:
+    x, y, z, w = q
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    return (x / n, y / n, z / n, w / n)
+
+
+def _qmul(a, b) -> tuple[float, float, float, float]:
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
+def _rotate(q, v) -> tuple[float, float, float]:
+    """``v`` rotated by the unit quaternion ``q``."""
+    x, y, z, w = q
+    vx, vy, vz = v
+    tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
+    return (vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz, vz + w * tz + x * ty - y * tx)
 
 
 @dataclass(frozen=True)
@@ -51,11 +77,11 @@ class Pose:
     quat: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
 
     def __post_init__(self) -> None:
-        q = np.asarray(self.quat, dtype=float)
-        n = float(np.linalg.norm(q))
+        x, y, z, w = (float(v) for v in self.quat)
+        n = math.sqrt(x * x + y * y + z * z + w * w)
         if n == 0.0:
             raise ValueError("a quaternion of length zero is not a rotation")
-        q = _round(q / n)
+        q = _round((x / n, y / n, z / n, w / n))
         # One sign per rotation, so q and -q hash equal; decided after rounding, or a
         # w of 1e-17 would keep (0, 0, -1, 0) apart from (0, 0, 1, 0).
         if q[3] < 0 or (q[3] == 0 and next(v for v in q if v != 0) < 0):
@@ -97,19 +123,25 @@ class Pose:
 
     # -- algebra ------------------------------------------------------------------
     def __mul__(self, other: "Pose") -> "Pose":
-        return Pose.from_matrix(self.matrix() @ other.matrix())
+        q = _unit(self.quat)
+        t = _rotate(q, other.xyz)
+        a = self.xyz
+        return Pose((a[0] + t[0], a[1] + t[1], a[2] + t[2]), _qmul(q, _unit(other.quat)))
 
     def inverse(self) -> "Pose":
-        r = self.rotation().T
-        m = np.eye(4)
-        m[:3, :3] = r
-        m[:3, 3] = -r @ np.asarray(self.xyz)
-        return Pose.from_matrix(m)
+        x, y, z, w = _unit(self.quat)
+        conj = (-x, -y, -z, w)
+        t = _rotate(conj, self.xyz)
+        return Pose((-t[0], -t[1], -t[2]), conj)
 
     def distance(self, other: "Pose") -> tuple[float, float]:
         """Translation (m) and rotation (rad) between two poses."""
-        dt = float(np.linalg.norm(np.subtract(self.xyz, other.xyz)))
-        return dt, rotation_angle(self.rotation().T @ other.rotation())
+        a, b = self.xyz, other.xyz
+        dt = math.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2)
+        x, y, z, w = _unit(self.quat)
+        r = _qmul((-x, -y, -z, w), _unit(other.quat))
+        # From the sine and the cosine of the half angle, as rotation_angle does.
+        return dt, 2 * math.atan2(math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2), abs(r[3]))
 
     def to_dict(self) -> dict:
         return {"xyz": list(self.xyz), "quat": list(self.quat)}

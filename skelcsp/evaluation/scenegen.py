@@ -31,6 +31,14 @@ Nothing here proves a cell feasible (that is the solver's job); the bench labels
 by the verdicts it gets. With ``keep_clear=False`` the zones are dropped (only the start
 poses stay free), which can make a cell infeasible on purpose.
 
+Infeasible by construction
+--------------------------
+:func:`infeasible_scene` builds the paper's layout changed so that no solution exists, in
+one of the ways of :data:`INFEASIBLE_KINDS`, each failing at a different point of the
+skeleton: the first pick, the first place, the second place (P2). The proofs are
+geometric, not sampled: they hold for every candidate of D1 and D2 (the bench labels each
+cell by its verdicts and flags a feasible one).
+
 Determinism: each table draws from its own ``random.Random`` seeded with a string (Python
 hashes a str seed with SHA-512, the same in every process), and obstacles are drawn one
 after another, so the first 3 obstacles of a 6-obstacle scene are those of the 3-obstacle
@@ -46,8 +54,8 @@ from itertools import combinations
 
 from skelcsp.schemas.scene import Body, Plane, Scene
 
-__all__ = ["generate_scene", "keep_clear_zones", "Zone", "OBSTACLE_LEVELS", "footprint_radius",
-           "HAND_CLEARANCE", "PLACEMENT_GAP", "save_scene"]
+__all__ = ["generate_scene", "infeasible_scene", "keep_clear_zones", "Zone", "OBSTACLE_LEVELS",
+           "INFEASIBLE_KINDS", "footprint_radius", "HAND_CLEARANCE", "PLACEMENT_GAP", "save_scene"]
 
 #: Table 11: obstacles on each table.
 OBSTACLE_LEVELS = {"O1": 0, "O2": 3, "O3": 6}
@@ -65,6 +73,18 @@ EDGE_MARGIN = 0.01
 #: The obstacles of the hand-made O2/O3 scenes: 6 cm boxes and cylinders, 15 cm tall.
 OBSTACLE_SHAPES = (("box", (0.06, 0.06, 0.15)), ("box", (0.06, 0.06, 0.15)), ("cylinder", (0.06, 0.15)))
 MAX_TRIES = 5000
+
+#: Scenes infeasible by construction: kind -> why no solution exists.
+INFEASIBLE_KINDS = {
+    "boxed-object": "four posts stand at the corners of object03, taller than it and 2 cm from it: "
+                    "every grasp's palm (0.2 m across) hits one",
+    "closed-table": "table02 is shut in a box (four walls and a lid) with room for the objects: "
+                    "they fit inside, no arm reaches in",
+    "one-place": "obstacles fill every placement cell of table02 but one: the first object fits, "
+                 "the second (skeleton P2) has nowhere to go",
+}
+#: The posts of ``boxed-object``: cylinders this wide and tall.
+POST_SIZE = (0.04, 0.15)
 
 
 @dataclass(frozen=True)
@@ -261,3 +281,66 @@ def save_scene(scene: Scene, path: str, comment: str = "") -> None:
         if comment:
             fh.write(f"# {comment}\n")
         yaml.safe_dump(scene.model_dump(mode="json", exclude_none=True), fh, sort_keys=False)
+
+
+def infeasible_scene(kind: str, *, domain: str = "D1", base: Scene | None = None, target: str = "object03",
+                     place_on: str = "table02") -> Scene:
+    """The paper's layout (or ``base``), sampling preset ``domain``, made infeasible the
+    way ``kind`` (a key of :data:`INFEASIBLE_KINDS`) says. Raises ``ValueError`` on a bad
+    kind or domain."""
+    if kind not in INFEASIBLE_KINDS:
+        raise ValueError(f"unknown infeasible kind {kind!r}; expected one of {', '.join(INFEASIBLE_KINDS)}")
+    if domain not in ("D1", "D2"):
+        raise ValueError(f"domain must be D1 or D2, got {domain!r}")
+    base = base or _base_scene()
+    data = base.model_dump(mode="json", exclude_none=True)
+    data["sampling"] = {**data.get("sampling", {}), "preset": domain}
+    scene = Scene.model_validate(data)
+    obstacles = dict(data.get("obstacles", {}))
+    if kind == "boxed-object":
+        body = scene.objects[target]
+        x, y, _ = scene.body_center(target)
+        hx, hy = body.half_extent_xy()
+        # Centres 2 cm off each corner, along the diagonal: clear of the object, inside
+        # the span of any hand whose fingers reach it.
+        off = POST_SIZE[0] / 2 + 0.02 / math.sqrt(2)
+        for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
+            c, s_ = math.cos(body.yaw), math.sin(body.yaw)
+            u, v = sx * (hx + off), sy * (hy + off)
+            obstacles[f"post{i + 1}"] = {"shape": "cylinder", "size": list(POST_SIZE), "on": body.on,
+                                         "xy": [round(x + c * u - s_ * v, 4), round(y + s_ * u + c * v, 4)]}
+    elif kind == "closed-table":
+        plane = scene.planes[place_on]
+        tallest = max(b.height for b in scene.objects.values())
+        t = 0.02  # wall and lid thickness
+        inner = plane.height + tallest + 0.05  # the lid's underside
+        hu, hv = plane.size[0] / 2, plane.size[1] / 2
+        c, s_ = math.cos(plane.yaw), math.sin(plane.yaw)
+
+        def panel(name, u, v, du, dv, z, dz):
+            x, y = plane.center[0] + c * u - s_ * v, plane.center[1] + s_ * u + c * v
+            obstacles[name] = {"shape": "box", "size": [du, dv, dz], "xyz": [round(x, 4), round(y, 4), round(z, 4)],
+                               "yaw": plane.yaw}
+
+        wall_z, wall_h = (plane.height + inner) / 2, inner - plane.height
+        panel("wall_u+", hu - t / 2, 0.0, t, 2 * hv, wall_z, wall_h)
+        panel("wall_u-", -hu + t / 2, 0.0, t, 2 * hv, wall_z, wall_h)
+        panel("wall_v+", 0.0, hv - t / 2, 2 * hu - 2 * t, t, wall_z, wall_h)
+        panel("wall_v-", 0.0, -hv + t / 2, 2 * hu - 2 * t, t, wall_z, wall_h)
+        panel("lid", 0.0, 0.0, 2 * hu, 2 * hv, inner + t / 2, t)
+    else:  # one-place
+        plane = scene.planes[place_on]
+        body = scene.objects[target]
+        robot = next(iter(scene.robots.values()))
+        keep = _placement_cells(scene, place_on, body, 1, _facing_edge(plane, robot.base[0], robot.base[1]))[0]
+        from skelcsp.compiler import placement_grid
+
+        for i, cand in enumerate(placement_grid(scene.sampling.resolved("placement"), plane, place_on, body, 0.0)):
+            u, v = _to_plane(plane, cand.rel.xyz[0], cand.rel.xyz[1])
+            if math.hypot(u - keep[0], v - keep[1]) < 1e-6:
+                continue
+            shape, size = OBSTACLE_SHAPES[0]
+            obstacles[f"{place_on}_fill{i + 1}"] = {"shape": shape, "size": list(size), "on": place_on,
+                                                    "xy": [round(cand.rel.xyz[0], 4), round(cand.rel.xyz[1], 4)]}
+    data["obstacles"] = obstacles
+    return Scene.model_validate(data)

@@ -15,6 +15,7 @@ from constraint import Constraint, FunctionConstraint
 
 from skelcsp.compiler._solver import (
     PRESETS,
+    PROPAGATIONS,
     FeasibilitySolver,
     SolveReport,
     SolverOptions,
@@ -51,13 +52,13 @@ PAPER_SEARCH = {"path_checks": "on-bind", "backjumping": False, "nogoods": False
 ALL_OPTIONS = [
     SolverOptions(ordering=o, propagation=p, preprocessing=pre, constraint_ordering=co, seed=3, **PAPER_SEARCH)
     for o in ("paper", "action", "mrv", "degree", "random")
-    for p in ("pose-fc", "fc", "ac", "none")
+    for p in PROPAGATIONS
     for pre in (True, False)
     for co in (True, False)
 ] + [
     SolverOptions(ordering=o, propagation=p, path_checks=paths, backjumping=jump, nogoods=learn, seed=3)
     for o in ("paper", "action", "mrv", "degree", "random")
-    for p in ("pose-fc", "fc", "ac", "none")
+    for p in PROPAGATIONS
     for paths in ("on-bind", "group", "pose-complete")
     for jump in (True, False)
     for learn in (True, False)
@@ -155,7 +156,7 @@ def test_report_counts_match_calls_exactly():
     for seed in range(40):
         domains, constraints, priority, _ = random_csp(seed)
         constraints = [(c if isinstance(c, Pred) else Pred(c._func), s) for c, s in constraints]
-        for propagation in ("pose-fc", "fc", "ac", "none"):
+        for propagation in PROPAGATIONS:
             clear(constraints)
             p = make_problem(domains, constraints, options_from(propagation=propagation), priority=priority)
             p.getSolution()
@@ -164,7 +165,7 @@ def test_report_counts_match_calls_exactly():
                 assert report.calls[kind] == sum(len(c.calls) for c in logged(constraints) if c.kind == kind)
 
 
-@pytest.mark.parametrize("propagation", ["pose-fc", "fc", "ac", "none"])
+@pytest.mark.parametrize("propagation", PROPAGATIONS)
 def test_all_solutions_match_brute_force(propagation):
     # Enumeration is a stronger check of propagation: a value pruned wrongly shows up
     # as a missing solution even when another one exists.
@@ -335,7 +336,7 @@ def test_node_consistency_removes_and_records():
     assert even.calls == [(1,), (2,), (3,), (4,)]  # once each, never again in search
 
 
-@pytest.mark.parametrize("propagation", ["pose-fc", "ac", "none", "fc"])
+@pytest.mark.parametrize("propagation", PROPAGATIONS)
 def test_unary_path_constraints_are_preprocessed_only_with_full_forward_checking(propagation):
     # validBasePath(Binit, Breach) is unary: planning to every candidate up front would
     # waste the path checks that pose-first pruning saves.
