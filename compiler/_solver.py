@@ -285,6 +285,9 @@ class _Conflict:
 
     variables: frozenset
     entry: _Entry | None = None
+    #: The dead end the failure comes from: with backjumping, the one that explains an
+    #: infeasible skeleton is at the origin of the conflict that ends the search.
+    cause: Wipeout | None = None
 
 
 @dataclass(eq=False)
@@ -312,7 +315,7 @@ class _Search:
         self.pruned_by: dict[Hashable, list[_Entry | None]] = {v: [None] * self.size[v] for v in self.variables}
         # ... and the bound variables whose values it was given (backjumping's conflicts).
         self.pruned_given: dict[Hashable, list[frozenset]] = {v: [_NONE] * self.size[v] for v in self.variables}
-        self.wiped: Hashable | None = None  # the variable the last failed propagation emptied
+        self.wiped: Wipeout | None = None  # the wipeout of the last failed propagation
         self.trail: list[tuple[Hashable, int]] = []  # pruned (var, index), undone on backtrack
         self.assigned: dict[Hashable, int] = {}  # var -> value index, in binding order
         self.current: dict[Hashable, Any] = {}  # var -> value, what constraints are called with
@@ -418,13 +421,20 @@ class _Search:
             if self.options.propagation == "ac" and not self._initial_arc_consistency():
                 self._finish("infeasible", start)
                 return
-            for solution in self._search(0):
+            for solution in self._root():
                 found += 1
                 self._finish("feasible", start, solution)
                 yield solution
             self._finish("feasible" if found else "infeasible", start)
         except _Timeout:
             self._finish("timeout", start)
+
+    def _root(self) -> Iterator[dict]:
+        final = yield from self._search(0)
+        if final is not None and final.cause is not None and self.options.backjumping:
+            # Backjumping leaves few dead ends behind, so how often a variable emptied
+            # says little; the conflict that ended the search points at the cause.
+            self.failure = final.cause
 
     def _finish(self, status: str, start: float, solution: dict | None = None) -> None:
         r = self.report
@@ -489,6 +499,7 @@ class _Search:
         # other failure happened below, var passes it on.
         through: set = set()
         deeper = False
+        cause: Wipeout | None = None  # of the last value's failure; None: var's own checks
         for i in self._alive(var):
             self.report.nodes += 1
             self._check_time()
@@ -497,7 +508,10 @@ class _Search:
             rejected = self._first_violation(var)
             if rejected is None:
                 mark = len(self.trail)
-                if self._propagate(var, depth):
+                if not self._propagate(var, depth):
+                    conflict |= self._emptied_by(self.wiped.variable)
+                    cause = self.wiped
+                else:
                     below = yield from self._search(depth + 1, var)
                     if below is None:
                         found = went_deeper = True
@@ -513,19 +527,18 @@ class _Search:
                         rejected = below.entry  # a deferred path check failed on var's value
                     else:
                         went_deeper = True
-                        if below.entry is None:
-                            deeper = True
-                        else:
+                        deeper |= below.entry is None
+                        if below.entry is not None:
                             through.add(below.entry)
+                        cause = below.cause
                     if below is not None:
                         conflict |= below.variables
-                else:
-                    conflict |= self._emptied_by(self.wiped)
                 self._undo(mark)
             if rejected is not None:
                 rejected_here[rejected.index] = rejected_here.get(rejected.index, 0) + 1
                 self._count_rejection(var, rejected)
                 conflict.update(rejected.scope)
+                cause = None
             del self.assigned[var]
             del self.current[var]
         self.report.backtracks += 1
@@ -536,10 +549,10 @@ class _Search:
         conflict.discard(var)
         if len(through) == 1 and not deeper:
             return _Conflict(frozenset(conflict), through.pop())
+        own = Wipeout(var, self._culprits(var, rejected_here), "search", depth, self._context(var, rejected_here))
         if not went_deeper:  # a dead end: every value of var failed its checks or propagation
-            self._record(Wipeout(var, self._culprits(var, rejected_here), "search", depth,
-                                 self._context(var, rejected_here)))
-        return _Conflict(frozenset(conflict))
+            self._record(own)
+        return _Conflict(frozenset(conflict), cause=cause or own)
 
     def _group_done(self, last) -> bool:
         """Whether binding ``last`` completed its group (with ``path_checks="group"``)."""
@@ -624,10 +637,13 @@ class _Search:
             return False
         for u, e in learned:
             if self._drop_nogoods(u, e) and self.size[u] == 0:
-                self.wiped = u
-                self._record(Wipeout(u, self._culprits(u), "search", depth, self._context(u)))
+                self._wipe(u, depth)
                 return False
         return True
+
+    def _wipe(self, u, depth: int) -> None:
+        self.wiped = Wipeout(u, self._culprits(u), "search", depth, self._context(u))
+        self._record(self.wiped)
 
     def _drop_nogoods(self, u, e: _Entry) -> bool:
         """Remove the values of u that complete a remembered failure of e; True if any."""
@@ -652,8 +668,7 @@ class _Search:
             if not self._revise(u, e):
                 continue
             if self.size[u] == 0:
-                self.wiped = u
-                self._record(Wipeout(u, self._culprits(u), "search", depth, self._context(u)))
+                self._wipe(u, depth)
                 return False
             if maintain:
                 # u lost values: arcs pointing at u may have lost their support. The arc

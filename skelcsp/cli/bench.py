@@ -1,4 +1,5 @@
-"""``skelcsp bench``: the paper's evaluation grid (Tables 9-11, Figures 9-13)."""
+"""``skelcsp bench``: the paper's evaluation grid (Tables 9-11, Figures 9-13), skelcsp's
+method against it (Figures 14-15) and infeasible cells."""
 
 from __future__ import annotations
 
@@ -9,9 +10,10 @@ import sys
 import time
 
 from skelcsp.cli._common import EXIT_INFEASIBLE as EXIT_FAILED, EXIT_INPUT, EXIT_OK
-from skelcsp.evaluation import (DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, OBSTACLES, QUICK, SKELETONS,
-                                build_plan, code_state, dedup_configs, describe, make_report, render_table,
-                                run_plan, select_cells, write_plots, write_scenes)
+from skelcsp.evaluation import (DEFAULT_FIGURES, DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, INFEASIBLE,
+                                OBSTACLES, QUICK, SKELCSP_FIGURES, SKELETONS, build_plan, code_state, dedup_configs,
+                                describe, make_report, render_table, run_plan, select_cells, write_plots,
+                                write_scenes)
 
 __all__ = ["register"]
 
@@ -61,7 +63,14 @@ def _bench(args) -> int:
     skeletons = _choices(args.skeletons, SKELETONS, "--skeletons", QUICK["skeletons"] if quick else SKELETONS)
     domains = _choices(args.domains, DOMAINS, "--domains", QUICK["domains"] if quick else DOMAINS)
     obstacles = _choices(args.obstacles, OBSTACLES, "--obstacles", QUICK["obstacles"] if quick else OBSTACLES)
-    figures = tuple(int(f) for f in _choices(args.figures, FIGURES, "--figures", FIGURES))
+    figures = tuple(int(f) for f in _choices(args.figures, FIGURES, "--figures", DEFAULT_FIGURES))
+    if args.infeasible == "none":
+        infeasible = ()
+    else:
+        infeasible = _choices(args.infeasible, INFEASIBLE, "--infeasible",
+                              QUICK["infeasible"] if quick else INFEASIBLE)
+    if not set(figures) & set(SKELCSP_FIGURES):
+        infeasible = ()   # only skelcsp's figures run there
     seeds = _seeds(args.seeds, QUICK["seeds"] if quick else DEFAULT_SEEDS)
     timeout = args.timeout if args.timeout is not None else (QUICK["timeout"] if quick else DEFAULT_TIMEOUT)
     if not (timeout > 0 and math.isfinite(timeout)):
@@ -89,13 +98,13 @@ def _bench(args) -> int:
             figures = tuple(f for f in settings["figures"] if f in FIGURES)
         wall = saved.get("wall_seconds", 0.0)
         present = {r["cell"] for r in records}
-        cells = [c for c in select_cells() if c.name in present]
+        cells = [c for c in select_cells(infeasible=tuple(INFEASIBLE)) if c.name in present]
         configs, canonical = dedup_configs(figures)
         have = {r["config"] for r in records}
         configs = [c for c in configs if c.name in have]
     else:
         _fail_unless_backend_loads(args.backend, args.json)
-        cells = select_cells(skeletons, domains, obstacles)
+        cells = select_cells(skeletons, domains, obstacles, infeasible)
         configs, canonical = dedup_configs(figures)
         plan = build_plan(cells, configs, seeds)
         if args.scenes:
@@ -151,15 +160,21 @@ def _fail_unless_backend_loads(name: str, quiet_stdout: bool) -> None:
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "bench", help="run the evaluation grid of the paper (Tables 9-11, Figures 9-13)",
+        "bench", help="run the evaluation grid of the paper (Tables 9-11, Figures 9-13) and skelcsp against it",
         description="Run skeletons P1/P2 x domain sets D1/D2 x obstacle levels O1-O3 over seeds for every "
-        "solver configuration of Figures 9-13; print medians, spreads and speed-ups of the paper's method.")
+        "solver configuration of Figures 9-13 and skelcsp's (Figure 14; its ablation, Figure 15, on request), "
+        "and skelcsp's configurations on scenes infeasible by construction; print medians, spreads, the "
+        "speed-ups of the paper's method and skelcsp's ratios to every other configuration.")
     p.add_argument("--quick", action="store_true",
-                   help="a small grid (P1, D1, O1 and O3, seeds 0,1, timeout 20 s): a few minutes")
+                   help="a small grid (P1, D1, O1 and O3, one infeasible cell, seeds 0,1, timeout 20 s): "
+                        "a few minutes")
     p.add_argument("--skeletons", help="comma-separated subset of P1,P2")
     p.add_argument("--domains", help="comma-separated subset of D1,D2")
     p.add_argument("--obstacles", help="comma-separated subset of O1,O2,O3")
-    p.add_argument("--figures", help="comma-separated subset of 9,10,11,12,13 (default: all)")
+    p.add_argument("--figures", help="comma-separated subset of 9,...,15 (default: 9-14; 15 is skelcsp's "
+                                     "ablation)")
+    p.add_argument("--infeasible", help=f"comma-separated kinds of infeasible cells, of {','.join(INFEASIBLE)}, "
+                                        "or none (default: all; --quick: boxed-object)")
     p.add_argument("--seeds", help=f"comma-separated seeds (default: {','.join(map(str, DEFAULT_SEEDS))})")
     p.add_argument("--timeout", type=float, help=f"search time limit per run, seconds (default {DEFAULT_TIMEOUT:g})")
     p.add_argument("--backend", default="pybullet", help="geometry backend (default: pybullet)")

@@ -9,15 +9,17 @@
 * :mod:`~skelcsp.evaluation.plots` -- one picture per figure (needs matplotlib).
 """
 
-from skelcsp.evaluation.grid import (CONFIGS, DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES, METRICS,
-                                     OBSTACLES, PAPER_SPEEDUP, QUICK, RATIO_METRICS, SKELETONS, Cell, Config,
-                                     RunSpec, build_plan, dedup_configs, select_cells)
+from skelcsp.evaluation.grid import (CONFIGS, DEFAULT_FIGURES, DEFAULT_SEEDS, DEFAULT_TIMEOUT, DOMAINS, FIGURES,
+                                     INFEASIBLE, METRICS, OBSTACLES, PAPER_SPEEDUP, QUICK, RATIO_METRICS,
+                                     SKELCSP_FIGURES, SKELETONS, Cell, Config, RunSpec, build_plan, dedup_configs,
+                                     select_cells)
 from skelcsp.evaluation.plots import write_plots
 from skelcsp.evaluation.report import code_state, format_duration, make_report, render_table
 from skelcsp.evaluation.runner import GRACE, describe, plan_jobs, run_plan, write_scenes
 from skelcsp.evaluation.stats import aggregate, cell_labels, ratios, summary
 
-__all__ = ["Cell", "Config", "RunSpec", "CONFIGS", "FIGURES", "SKELETONS", "DOMAINS", "OBSTACLES", "METRICS",
+__all__ = ["Cell", "Config", "RunSpec", "CONFIGS", "FIGURES", "DEFAULT_FIGURES", "SKELCSP_FIGURES", "SKELETONS",
+           "DOMAINS", "OBSTACLES", "INFEASIBLE", "METRICS",
            "RATIO_METRICS", "PAPER_SPEEDUP", "QUICK", "DEFAULT_SEEDS", "DEFAULT_TIMEOUT", "GRACE",
            "select_cells", "dedup_configs", "build_plan", "run_plan", "plan_jobs",
            "write_scenes", "describe",

@@ -4,17 +4,25 @@ The grid is skeletons P1/P2 (Table 9) x domain sets D1/D2 (Table 10) x obstacle 
 O1/O2/O3 (Table 11), each cell a scene from :mod:`skelcsp.evaluation.scenegen`, run over several
 seeds for every solver configuration that Figures 9-13 compare. A configuration that
 appears in several figures (the paper's own one appears in all five) runs once per cell
-and seed. Nothing here imports the solver until a configuration's options are asked for,
-so the command line's parser stays light.
+and seed.
+
+Beyond the paper: Figure 14 sets skelcsp's own method (the ``skelcsp`` preset) against
+the paper's and its two baselines, Figure 15 takes skelcsp's search apart one switch at
+a time, and **infeasible cells** (scenes infeasible by construction, see
+:func:`skelcsp.evaluation.scenegen.infeasible_scene`) measure what proving infeasibility
+costs; only the configurations of Figures 14 and 15 run on them.
+
+Nothing here imports the solver until a configuration's options are asked for, so the
+command line's parser stays light.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Cell", "Config", "RunSpec", "CONFIGS", "FIGURES", "SKELETONS", "DOMAINS", "OBSTACLES",
-           "METRICS", "RATIO_METRICS", "PAPER_SPEEDUP", "QUICK", "DEFAULT_SEEDS", "DEFAULT_TIMEOUT",
-           "select_cells", "dedup_configs", "build_plan"]
+__all__ = ["Cell", "Config", "RunSpec", "CONFIGS", "FIGURES", "DEFAULT_FIGURES", "SKELCSP_FIGURES",
+           "SKELETONS", "DOMAINS", "OBSTACLES", "INFEASIBLE", "METRICS", "RATIO_METRICS", "PAPER_SPEEDUP",
+           "QUICK", "DEFAULT_SEEDS", "DEFAULT_TIMEOUT", "select_cells", "dedup_configs", "build_plan"]
 
 #: Table 9: the skeletons, shipped with skelcsp.
 SKELETONS = {"P1": "examples/table2.yaml", "P2": "examples/p2.yaml"}
@@ -23,6 +31,11 @@ DOMAINS = ("D1", "D2")
 #: Table 11: obstacles on each table (same numbers as skelcsp.evaluation.scenegen.OBSTACLE_LEVELS,
 #: repeated here so building the parser imports nothing heavy).
 OBSTACLES = {"O1": 0, "O2": 3, "O3": 6}
+#: Infeasible cells: kind (skelcsp.evaluation.scenegen.INFEASIBLE_KINDS, repeated for the same
+#: reason) -> the skeletons it makes infeasible. They take the paper's layout, D1, no
+#: random obstacles.
+INFEASIBLE = {"boxed-object": ("P1", "P2"), "closed-table": ("P1", "P2"), "one-place": ("P2",)}
+INFEASIBLE_DOMAIN = "D1"
 
 #: Every configuration the figures compare: name -> (preset, overrides).
 CONFIGS: dict[str, tuple[str, dict]] = {
@@ -38,6 +51,11 @@ CONFIGS: dict[str, tuple[str, dict]] = {
     "no-propagation": ("paper", {"propagation": "none"}),
     "lozano-perez": ("lozano-perez", {}),
     "lagriffoul": ("lagriffoul", {}),
+    "skelcsp": ("skelcsp", {}),
+    "skelcsp-group": ("skelcsp", {"path_checks": "group"}),
+    "skelcsp-on-bind": ("skelcsp", {"path_checks": "on-bind"}),
+    "skelcsp-no-backjumping": ("skelcsp", {"backjumping": False}),
+    "skelcsp-no-nogoods": ("skelcsp", {"nogoods": False}),
 }
 
 #: Figure -> title, series [(label in the figure, configuration)], the paper's finding
@@ -62,7 +80,23 @@ FIGURES: dict[int, dict] = {
                     ("Lagriffoul (action order + pose FC)", "lagriffoul")],
          "finding": "ours fastest, then Lagriffoul, Lozano-Perez; 1.4x-6.0x faster than both",
          "order": ["ours", "Lagriffoul (action order + pose FC)", "Lozano-Perez (MRV + AC)"]},
+    14: {"title": "skelcsp against the paper's method and its baselines",
+         "series": [("skelcsp", "skelcsp"), ("paper", "paper"), ("Lozano-Perez", "lozano-perez"),
+                    ("Lagriffoul", "lagriffoul")],
+         "finding": "(not in the paper) skelcsp plans only the paths its solution needs and is the fastest",
+         "order": ["skelcsp", "paper", "Lagriffoul", "Lozano-Perez"], "reference": "skelcsp"},
+    15: {"title": "skelcsp's search, one switch at a time",
+         "series": [("skelcsp", "skelcsp"), ("paths at group end", "skelcsp-group"),
+                    ("paths on binding", "skelcsp-on-bind"), ("no backjumping", "skelcsp-no-backjumping"),
+                    ("no nogoods", "skelcsp-no-nogoods")],
+         "finding": "(not in the paper) each switch of the skelcsp preset saves path checks or time",
+         "order": ["skelcsp", "paths at group end", "no nogoods", "no backjumping", "paths on binding"],
+         "reference": "skelcsp"},
 }
+#: The figures about skelcsp itself: their configurations also run on the infeasible cells.
+SKELCSP_FIGURES = (14, 15)
+#: What ``skelcsp bench`` runs without ``--figures``: Figure 15's ablation only on request.
+DEFAULT_FIGURES = (9, 10, 11, 12, 13, 14)
 PAPER_SPEEDUP = (1.4, 6.0)
 
 #: Figures of each run, in the order tables print them.
@@ -70,22 +104,27 @@ METRICS = ("path_checks", "pose_checks", "cache_hits", "nodes", "backtracks", "s
 RATIO_METRICS = ("path_checks", "seconds")
 
 #: ``--quick``: the smallest grid that still shows every figure's configurations on an
-#: empty and a cluttered scene.
-QUICK = {"skeletons": ("P1",), "domains": ("D1",), "obstacles": ("O1", "O3"), "seeds": (0, 1), "timeout": 20.0}
+#: empty and a cluttered scene, and skelcsp's on an infeasible one.
+QUICK = {"skeletons": ("P1",), "domains": ("D1",), "obstacles": ("O1", "O3"), "infeasible": ("boxed-object",),
+         "seeds": (0, 1), "timeout": 20.0}
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_TIMEOUT = 60.0
 #: Seconds a worker may take beyond the search timeout (interpreter start, imports, scene
 
 @dataclass(frozen=True, order=True)
 class Cell:
-    """One problem instance of the grid: skeleton, domain set, obstacle level."""
+    """One problem instance of the grid: skeleton, domain set, obstacle level, and for an
+    infeasible cell the kind of scene (a key of :data:`INFEASIBLE`)."""
 
     skeleton: str
     domain: str
     obstacles: str
+    infeasible: str = ""
 
     @property
     def name(self) -> str:
+        if self.infeasible:
+            return f"{self.skeleton}-{self.domain}-{self.infeasible}"
         return f"{self.skeleton}-{self.domain}-{self.obstacles}"
 
     @property
@@ -118,17 +157,23 @@ class RunSpec:
     seed: int
 
 
-def select_cells(skeletons=tuple(SKELETONS), domains=DOMAINS, obstacles=tuple(OBSTACLES)) -> list[Cell]:
-    """The cells of the grid, in the paper's order (P, then D, then O)."""
-    return [Cell(p, d, o) for p in SKELETONS if p in skeletons for d in DOMAINS if d in domains
-            for o in OBSTACLES if o in obstacles]
+def select_cells(skeletons=tuple(SKELETONS), domains=DOMAINS, obstacles=tuple(OBSTACLES),
+                 infeasible=()) -> list[Cell]:
+    """The cells of the grid, in the paper's order (P, then D, then O), then the
+    infeasible cells of the chosen kinds for the chosen skeletons."""
+    cells = [Cell(p, d, o) for p in SKELETONS if p in skeletons for d in DOMAINS if d in domains
+             for o in OBSTACLES if o in obstacles]
+    cells += [Cell(p, INFEASIBLE_DOMAIN, "O1", kind) for kind in INFEASIBLE if kind in infeasible
+              for p in SKELETONS if p in skeletons and p in INFEASIBLE[kind]]
+    return cells
 
 
 def _options_key(preset: str, overrides: dict) -> tuple:
     from skelcsp.compiler import options_from
 
     o = options_from(preset, **overrides)
-    return (o.ordering, o.propagation, o.preprocessing, o.constraint_ordering)
+    return (o.ordering, o.propagation, o.preprocessing, o.constraint_ordering, o.path_checks, o.backjumping,
+            o.nogoods)
 
 
 def dedup_configs(figures=tuple(FIGURES), key=_options_key) -> tuple[list[Config], dict[str, str]]:
@@ -154,8 +199,15 @@ def dedup_configs(figures=tuple(FIGURES), key=_options_key) -> tuple[list[Config
     return list(configs.values()), canonical
 
 
+def _skelcsp_configs() -> set[str]:
+    return {name for f in SKELCSP_FIGURES for _, name in FIGURES[f]["series"]}
+
+
 def build_plan(cells: list[Cell], configs: list[Config], seeds) -> list[RunSpec]:
     """Every run, seed-major: an interrupted bench has covered all cells for its first
-    seeds rather than all seeds of its first cells."""
-    return [RunSpec(cell, config, seed) for seed in seeds for cell in cells for config in configs]
+    seeds rather than all seeds of its first cells. An infeasible cell runs only the
+    configurations of Figures 14 and 15."""
+    mine = _skelcsp_configs()
+    return [RunSpec(cell, config, seed) for seed in seeds for cell in cells for config in configs
+            if not cell.infeasible or config.name in mine or mine & set(config.aliases)]
 

@@ -17,14 +17,15 @@ def write_plots(report: dict, outdir: str) -> list[str]:
 
     os.makedirs(outdir, exist_ok=True)
     agg = {(a["cell"], a["config"]): a for a in report["aggregates"]}
-    cells = [c["name"] for c in report["cells"]]
-    ticks = []
-    for c in cells:
-        label = report["labels"].get(c, {}).get("label", "")
-        ticks.append(c.replace("-", "") + ("" if label == "feasible" else f"\n({label})"))
     written = []
     for f, fig in sorted(report["figures"].items(), key=lambda kv: int(kv[0])):
         series = fig["series"]
+        # The cells the figure's configurations ran on (infeasible cells run only some).
+        cells = [c["name"] for c in report["cells"] if any((c["name"], s["config"]) in agg for s in series)]
+        ticks = []
+        for c in cells:
+            label = report["labels"].get(c, {}).get("label", "")
+            ticks.append(c.replace("-", "", 2) + ("" if label == "feasible" else f"\n({label})"))
         plot, axes = plt.subplots(2, 1, figsize=(max(6, 1.1 * len(cells) + 2), 7), sharex=True)
         width = 0.8 / max(1, len(series))
         for ax, metric, ylabel in ((axes[0], "seconds", "search time (s)"), (axes[1], "path_checks", "path checks")):

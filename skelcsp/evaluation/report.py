@@ -15,7 +15,7 @@ import sys
 from skelcsp.evaluation.grid import FIGURES, METRICS, PAPER_SPEEDUP, RATIO_METRICS, Cell, Config
 from skelcsp.evaluation.stats import aggregate, cell_labels, ratios, summary
 
-__all__ = ["make_report", "render_table", "code_state", "format_duration"]
+__all__ = ["make_report", "render_table", "code_state", "format_duration", "path_checks_per_constraint"]
 
 
 def format_duration(seconds: float) -> str:
@@ -78,7 +78,12 @@ def render_table(report: dict) -> str:
     for cell in report["cells"]:
         label = report["labels"].get(cell["name"], {}).get("label", "?")
         lines.append("")
-        lines.append(f"{cell['name']}  ({cell['obstacles_per_table']} obstacles per table; {label})")
+        if cell.get("infeasible"):
+            lines.append(f"{cell['name']}  (infeasible by construction: {cell['infeasible']}; {label})")
+            if "feasible" in label:
+                lines.append("  ! a configuration found a solution on a scene built to have none")
+        else:
+            lines.append(f"{cell['name']}  ({cell['obstacles_per_table']} obstacles per table; {label})")
         rows = []
         for c in configs:
             a = agg.get((cell["name"], c))
@@ -89,7 +94,7 @@ def render_table(report: dict) -> str:
             lines.append(f"  ! seed {d['seed']}: verdicts disagree: infeasible {', '.join(d['infeasible'])}; "
                          f"feasible {', '.join(d['feasible'])}")
     rats = report["ratios"]
-    cells = [c["name"] for c in report["cells"]]
+    cells = [c["name"] for c in report["cells"] if not c.get("infeasible")]
     if rats:
         for m in RATIO_METRICS:
             lines.append("")
@@ -115,12 +120,15 @@ def render_table(report: dict) -> str:
                         lines.append(f"  ours vs {name:<13} on {m.replace('_', ' '):<12}: "
                                      f"{r['min']:.2f}x-{r['max']:.2f}x over {r['exact_cells']} cells "
                                      f"(paper better in {r['wins']}, equal in {r['ties']}, worse in {r['losses']})")
+    if report.get("skelcsp"):
+        lines += _skelcsp_lines(report)
     if report["summary"]:
         lines.append("")
-        lines.append("findings (geometric mean over cells of each series' ratio to the paper's method; "
-                     ">= where timed-out cells make it a lower bound):")
+        lines.append("findings (geometric mean over the feasible cells of each series' ratio to the figure's "
+                     "reference, the paper's method or skelcsp; >= where timed-out cells make it a lower bound):")
         for f in report["summary"]:
-            lines.append(f"  Figure {f['figure']} ({f['title']}): paper: {f['finding']}")
+            source = "paper: " if f.get("reference", "paper") == "paper" else ""
+            lines.append(f"  Figure {f['figure']} ({f['title']}): {source}{f['finding']}")
             for m in RATIO_METRICS:
                 series = "  ".join(
                     f"{x['label']} {'>=' if x.get(m + '_bound') else ''}{x[m]:.2f}" if x[m] is not None
@@ -134,6 +142,58 @@ def render_table(report: dict) -> str:
         for r in errors[:5]:
             lines.append(f"  {r['cell']} {r['config']} seed {r['seed']}: {r['error']}")
     return "\n".join(lines)
+
+
+def _ratio_rows(rats: dict, cells: list[str], m: str, reference: str) -> list[list[str]]:
+    rows = [[f"configuration / {reference}", *cells, "gmean (min over cells)"]]
+    for c, per in rats.items():
+        r = per[m]
+        values = [x for x in r["cells"].values() if x]
+        if r["gmean_at_least"] is not None:
+            bound = ">=" if r["at_least"] else ""
+            low = min(x["value"] for x in values)
+            rng = f"{bound}{r['gmean_at_least']:.2f}x (min {low:.2f}x)"
+        else:
+            rng = "-"
+        rows.append([c, *(_fmt_ratio(r["cells"].get(x)) for x in cells), rng])
+    return rows
+
+
+def _skelcsp_lines(report: dict) -> list[str]:
+    """skelcsp against every other configuration, on the feasible and the infeasible
+    cells, and its path checks per path constraint."""
+    block = report["skelcsp"]
+    lines = []
+    for part, title in (("feasible", "feasible cells"), ("infeasible", "infeasible cells (the cost of a proof)")):
+        rats = block.get(part) or {}
+        cells = [c["name"] for c in report["cells"] if bool(c.get("infeasible")) == (part == "infeasible")]
+        if not rats or not cells:
+            continue
+        for m in RATIO_METRICS:
+            lines.append("")
+            lines.append(f"skelcsp on {title}, {m.replace('_', ' ')}: each configuration's median over "
+                         f"skelcsp's (>1: skelcsp better; same bench run)")
+            lines += _columns(_ratio_rows(rats, cells, m, "skelcsp"))
+    per = block.get("path_checks_per_constraint") or {}
+    if per:
+        lines.append("")
+        lines.append("skelcsp's path checks per path constraint (1.00: no motion planned beyond the solution's):")
+        lines += _columns([["cell", "median", "max over seeds"]] +
+                          [[c, f"{v['median']:.2f}", f"{v['max']:.2f}"] for c, v in per.items()])
+    return lines
+
+
+def path_checks_per_constraint(records: list[dict], config: str = "skelcsp") -> dict[str, dict]:
+    """cell -> median and max over seeds of a configuration's path checks divided by the
+    skeleton's number of path constraints, on the cells where it found a solution."""
+    import statistics
+
+    by_cell: dict[str, list[float]] = {}
+    for r in records:
+        s = r.get("stats") or {}
+        if r["config"] == config and r["status"] == "feasible" and s.get("path_constraints"):
+            by_cell.setdefault(r["cell"], []).append(s["path_checks"] / s["path_constraints"])
+    return {c: {"median": statistics.median(v), "max": max(v), "n": len(v)} for c, v in by_cell.items()}
 
 
 def _cpu() -> str:
@@ -174,7 +234,16 @@ def make_report(records: list[dict], cells: list[Cell], configs: list[Config], c
     speed-ups, per-figure findings, and every run's record."""
     agg = aggregate(records)
     names = [c.name for c in configs]
-    rats = ratios(agg, [c.name for c in cells], names) if "paper" in names else {}
+    feasible = [c.name for c in cells if not c.infeasible]
+    infeasible = [c.name for c in cells if c.infeasible]
+    rats = ratios(agg, feasible, names) if "paper" in names else {}
+    skelcsp = {}
+    if "skelcsp" in names:
+        skelcsp = {"feasible": ratios(agg, feasible, names, reference="skelcsp") if feasible else {},
+                   "infeasible": ratios(agg, infeasible, names, reference="skelcsp") if infeasible else {},
+                   "path_checks_per_constraint": path_checks_per_constraint(
+                       [r for r in records if r["cell"] in feasible])}
+    by_reference = {"paper": rats, "skelcsp": skelcsp.get("feasible", {})}
     return {
         "machine": {"cpu": _cpu(), "cores": os.cpu_count(), "python": sys.version.split()[0],
                     "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None},
@@ -182,7 +251,7 @@ def make_report(records: list[dict], cells: list[Cell], configs: list[Config], c
         "settings": settings,
         "wall_seconds": round(wall, 1),
         "cells": [{"name": c.name, "skeleton": c.skeleton, "domain": c.domain, "obstacles": c.obstacles,
-                   "obstacles_per_table": c.n_obstacles} for c in cells],
+                   "obstacles_per_table": c.n_obstacles, "infeasible": c.infeasible} for c in cells],
         "configs": [{"name": c.name, "preset": c.preset, "overrides": dict(c.overrides), "aliases": list(c.aliases)}
                     for c in configs],
         "figures": {str(f): {"title": FIGURES[f]["title"], "finding": FIGURES[f]["finding"],
@@ -191,6 +260,7 @@ def make_report(records: list[dict], cells: list[Cell], configs: list[Config], c
         "labels": cell_labels(records),
         "aggregates": list(agg.values()),
         "ratios": rats,
-        "summary": summary(agg, rats, figures, canonical) if rats else [],
+        "skelcsp": skelcsp,
+        "summary": summary(agg, by_reference, figures, canonical) if rats or by_reference["skelcsp"] else [],
         "runs": records,
     }

@@ -23,14 +23,25 @@ __all__ = ["GRACE", "run_plan", "write_scenes", "plan_jobs", "describe"]
 GRACE = 60.0
 
 
-def write_scenes(outdir: str, cells: list[Cell], seeds) -> dict[tuple[str, str, int], str]:
-    """Each generated scene of the cells and seeds as YAML (what ``skelcsp check --scene``
-    reads): (domain set, obstacle level, seed) -> path."""
-    from skelcsp.evaluation.scenegen import generate_scene, save_scene
+def _scene_key(cell: Cell, seed: int) -> tuple:
+    # An infeasible cell's scene is built, not drawn: one for every seed.
+    return (cell.domain, cell.infeasible, None) if cell.infeasible else (cell.domain, cell.obstacles, seed)
+
+
+def write_scenes(outdir: str, cells: list[Cell], seeds) -> dict[tuple, str]:
+    """Each scene of the cells and seeds as YAML (what ``skelcsp check --scene`` reads):
+    (domain set, obstacle level, seed) -> path, and (domain set, kind, None) -> path for
+    the infeasible cells."""
+    from skelcsp.evaluation.scenegen import generate_scene, infeasible_scene, save_scene
 
     os.makedirs(outdir, exist_ok=True)
     paths = {}
-    for d, o in sorted({(c.domain, c.obstacles) for c in cells}):
+    for d, kind in sorted({(c.domain, c.infeasible) for c in cells if c.infeasible}):
+        path = os.path.join(outdir, f"{d}-{kind}.yaml")
+        save_scene(infeasible_scene(kind, domain=d), path, f"skelcsp bench scene: domain {d}, infeasible by "
+                   f"construction ({kind})")
+        paths[(d, kind, None)] = path
+    for d, o in sorted({(c.domain, c.obstacles) for c in cells if not c.infeasible}):
         for seed in seeds:
             scene = generate_scene(OBSTACLES[o], seed=seed, domain=d)
             path = os.path.join(outdir, f"{d}-{o}-seed{seed}.yaml")
@@ -45,7 +56,7 @@ def plan_jobs(plan: list[RunSpec], backend: str, timeout: float, scenes: dict) -
     from skelcsp.schemas.load import builtin
 
     return [Job(id=i, skeleton=str(builtin(SKELETONS[s.cell.skeleton])),
-                scene=scenes[(s.cell.domain, s.cell.obstacles, s.seed)], backend=backend, preset=s.config.preset,
+                scene=scenes[_scene_key(s.cell, s.seed)], backend=backend, preset=s.config.preset,
                 seed=s.seed, timeout=timeout, **dict(s.config.overrides))
             for i, s in enumerate(plan)]
 
@@ -55,8 +66,8 @@ def _record(spec: RunSpec, result: dict, timeout: float) -> dict:
     infeasible, timeout, error), the solver's ``stats``, ``setup_seconds`` and
     ``process_seconds`` (the job's seconds in its worker)."""
     rec = {"cell": spec.cell.name, "skeleton": spec.cell.skeleton, "domain": spec.cell.domain,
-           "obstacles": spec.cell.obstacles, "config": spec.config.name, "seed": spec.seed,
-           "process_seconds": result["seconds"]}
+           "obstacles": spec.cell.obstacles, "infeasible": spec.cell.infeasible,
+           "config": spec.config.name, "seed": spec.seed, "process_seconds": result["seconds"]}
     if result.get("error") == "worker-timeout":
         # Stopped at timeout + grace: a timeout whose counts are unknown.
         return {**rec, "status": "timeout", "killed": True, "stats": {"seconds": timeout}, "error": None}

@@ -53,9 +53,16 @@ def aggregate(records: list[dict]) -> dict[tuple[str, str], dict]:
 
 
 def _ratio(base: dict | None, paper: dict | None) -> dict | None:
-    """baseline / paper on one metric; ``bound`` says what a timeout makes of it."""
-    if not base or not paper or paper["median"] <= 0:
+    """baseline / paper on one metric; ``bound`` says what a timeout makes of it.
+
+    A reference median of 0 (no path check at all, proving a cell infeasible) counts as
+    1: the ratio is then a lower bound, and 1 when the baseline made none either."""
+    if not base or not paper:
         return None
+    if paper["median"] <= 0:
+        if base["median"] <= 0:
+            return {"value": 1.0, "bound": "=" if base["exact"] else ">="}
+        return {"value": base["median"], "bound": ">=" if paper["exact"] else "?"}
     value = base["median"] / paper["median"]
     if base["exact"] and paper["exact"]:
         bound = "="
@@ -138,20 +145,22 @@ def cell_labels(records: list[dict]) -> dict[str, dict]:
 
 
 def summary(agg: dict, rats: dict, figures, canonical: dict[str, str]) -> list[dict]:
-    """Per figure: each series' geometric-mean ratio to the paper's method (path checks,
-    seconds; over every cell, those where the series timed out at their lower bound) and
-    the observed order next to the paper's."""
+    """Per figure: each series' geometric-mean ratio to the figure's reference (the
+    paper's method, or skelcsp for Figures 14 and 15; path checks, seconds; over every
+    cell, those where the series timed out at their lower bound) and the observed order
+    next to the paper's. ``rats`` maps a reference to its :func:`ratios`."""
     out = []
     for f in figures:
         fig = FIGURES[f]
+        reference = fig.get("reference", "paper")
         rows = []
         for label, name in fig["series"]:
             c = canonical[name]
-            if c == "paper":
+            if c == reference:
                 rows.append({"label": label, "config": c, "path_checks": 1.0, "seconds": 1.0,
                              "path_checks_bound": False, "seconds_bound": False})
                 continue
-            r = rats.get(c, {})
+            r = rats.get(reference, {}).get(c, {})
             row = {"label": label, "config": c}
             for m in RATIO_METRICS:
                 rm = r.get(m, {})
@@ -166,6 +175,7 @@ def summary(agg: dict, rats: dict, figures, canonical: dict[str, str]) -> list[d
         # out has no exact ratio and drops out of both orders).
         paper_order = list(fig["order"])
         agrees = {m: observed[m] == [lab for lab in paper_order if lab in observed[m]] for m in RATIO_METRICS}
-        out.append({"figure": f, "title": fig["title"], "finding": fig["finding"], "series": rows,
+        out.append({"figure": f, "title": fig["title"], "finding": fig["finding"], "reference": reference,
+                    "series": rows,
                     "paper_order": paper_order, "observed_order": observed, "agrees": agrees})
     return out

@@ -12,8 +12,8 @@ import math
 import pytest
 
 from skelcsp import evaluation as bench
-from skelcsp.evaluation.scenegen import (HAND_CLEARANCE, PLACEMENT_GAP, Zone, _base_scene, footprint_radius,
-                               generate_scene, keep_clear_zones)
+from skelcsp.evaluation.scenegen import (HAND_CLEARANCE, INFEASIBLE_KINDS, PLACEMENT_GAP, Zone, _base_scene,
+                                        footprint_radius, generate_scene, infeasible_scene, keep_clear_zones)
 from skelcsp.cli import main
 
 
@@ -137,14 +137,33 @@ def test_full_grid_is_twelve_cells_in_paper_order():
     assert [c.n_obstacles for c in cells[:3]] == [0, 3, 6]
 
 
+def test_infeasible_cells_follow_the_feasible_ones():
+    cells = bench.select_cells(("P1", "P2"), ("D1",), ("O1",), infeasible=tuple(bench.INFEASIBLE))
+    assert [c.name for c in cells] == ["P1-D1-O1", "P2-D1-O1", "P1-D1-boxed-object", "P2-D1-boxed-object",
+                                       "P1-D1-closed-table", "P2-D1-closed-table", "P2-D1-one-place"]
+    assert all(c.n_obstacles == 0 for c in cells)
+    # The grid's names for the kinds are the generator's.
+    assert set(bench.INFEASIBLE) == set(INFEASIBLE_KINDS)
+
+
+def test_only_skelcsps_figures_run_on_infeasible_cells():
+    cells = bench.select_cells(("P1",), ("D1",), ("O1",), infeasible=("boxed-object",))
+    configs, _ = bench.dedup_configs((9, 14))
+    plan = bench.build_plan(cells, configs, (0,))
+    on = {c.name: sorted(s.config.name for s in plan if s.cell == c) for c in cells}
+    assert on["P1-D1-O1"] == sorted(["paper", "no-preprocessing", "lozano-perez", "lagriffoul", "skelcsp"])
+    assert on["P1-D1-boxed-object"] == sorted(["paper", "lozano-perez", "lagriffoul", "skelcsp"])
+
+
 def test_paper_preset_runs_once_for_all_figures():
-    configs, canonical = bench.dedup_configs()
+    configs, canonical = bench.dedup_configs(bench.DEFAULT_FIGURES)
     names = [c.name for c in configs]
-    assert names.count("paper") == 1 and len(names) == len(set(names)) == 11
+    assert names.count("paper") == 1 and len(names) == len(set(names)) == 12
+    assert len(bench.dedup_configs()[0]) == 16  # Figure 15 adds skelcsp's four ablations
     assert canonical["pose-fc"] == "paper" and "pose-fc" not in names
     assert "pose-fc" in next(c for c in configs if c.name == "paper").aliases
-    for f, fig in bench.FIGURES.items():
-        assert all(canonical[n] in names for _, n in fig["series"])
+    for f in bench.DEFAULT_FIGURES:
+        assert all(canonical[n] in names for _, n in bench.FIGURES[f]["series"])
 
 
 def test_each_config_resolves_to_the_options_it_names():
@@ -154,8 +173,11 @@ def test_each_config_resolves_to_the_options_it_names():
     assert (by["lagriffoul"].ordering, by["lagriffoul"].propagation) == ("action", "pose-fc")
     assert by["no-propagation"].propagation == "none" and by["fc"].propagation == "fc"
     assert not by["no-preprocessing"].preprocessing and not by["no-constraint-ordering"].constraint_ordering
+    assert by["skelcsp"].path_checks == "pose-complete" and by["skelcsp-group"].path_checks == "group"
+    assert not by["skelcsp-no-backjumping"].backjumping and not by["skelcsp-no-nogoods"].nogoods
     # every pair of configurations differs in at least one option
-    keys = {(o.ordering, o.propagation, o.preprocessing, o.constraint_ordering) for o in by.values()}
+    keys = {(o.ordering, o.propagation, o.preprocessing, o.constraint_ordering, o.path_checks, o.backjumping,
+             o.nogoods) for o in by.values()}
     assert len(keys) == len(by)
 
 
@@ -229,6 +251,26 @@ def test_ratios_exact_bounded_and_range():
     assert "paper" not in rats
 
 
+def test_a_reference_without_path_checks_counts_as_one():
+    # skelcsp proving a cell infeasible without planning a motion: the ratio is a lower
+    # bound (the reference counted as one check), and 1 when the other made none either.
+    recs = [_rec("A", "skelcsp", 0, status="infeasible", path=0), _rec("A", "paper", 0, status="infeasible", path=9),
+            _rec("B", "skelcsp", 0, status="infeasible", path=0), _rec("B", "paper", 0, status="infeasible", path=0)]
+    r = bench.ratios(bench.aggregate(recs), ["A", "B"], ["skelcsp", "paper"], reference="skelcsp")["paper"]
+    assert r["path_checks"]["cells"] == {"A": {"value": 9.0, "bound": ">="}, "B": {"value": 1.0, "bound": "="}}
+    assert r["path_checks"]["gmean_at_least"] == pytest.approx(3.0)
+
+
+def test_path_checks_per_path_constraint():
+    from skelcsp.evaluation.report import path_checks_per_constraint
+
+    recs = [_rec("A", "skelcsp", s, path=p) for s, p in ((0, 10), (1, 12), (2, 10))]
+    recs += [_rec("A", "paper", 0, path=30), _rec("B", "skelcsp", 0, status="timeout", path=3)]
+    for r in recs:
+        r["stats"]["path_constraints"] = 10
+    assert path_checks_per_constraint(recs) == {"A": {"median": 1.0, "max": 1.2, "n": 3}}
+
+
 def test_ratio_when_the_paper_times_out_is_an_upper_bound():
     recs = [_rec("A", "paper", 0, status="timeout", path=8), _rec("A", "fc", 0, path=40)]
     r = bench.ratios(bench.aggregate(recs), ["A"], ["paper", "fc"])["fc"]["path_checks"]
@@ -257,7 +299,7 @@ def test_summary_orders_series_against_the_paper():
     agg = bench.aggregate(recs)
     _, canonical = bench.dedup_configs()
     rats = bench.ratios(agg, ["A"], ["paper", "lagriffoul", "lozano-perez"])
-    (fig,) = bench.summary(agg, rats, (13,), canonical)
+    (fig,) = bench.summary(agg, {"paper": rats}, (13,), canonical)
     assert fig["observed_order"]["path_checks"] == ["ours", "Lagriffoul (action order + pose FC)", "Lozano-Perez (MRV + AC)"]
     assert fig["paper_order"] == fig["observed_order"]["path_checks"] and fig["agrees"]["path_checks"]
     assert [x["path_checks"] for x in fig["series"]] == [1.0, 4.0, 2.0]
@@ -269,7 +311,8 @@ def test_summary_orders_series_against_the_paper():
     (["--seeds", "-1"], "--seeds"),
     (["--obstacles", "O4"], "'O1', 'O2', 'O3'"),
     (["--skeletons", "P3"], "--skeletons"),
-    (["--figures", "14"], "--figures"),
+    (["--figures", "16"], "--figures"),
+    (["--infeasible", "open-table"], "--infeasible"),
     (["--timeout", "-5"], "--timeout"),
     (["--timeout", "nan"], "--timeout"),
     (["--jobs", "0"], "--jobs"),
@@ -292,6 +335,45 @@ def test_plots_without_matplotlib_say_how_to_install(monkeypatch, capsys, tmp_pa
     assert main(["bench", "--quick", "--plots", str(tmp_path)]) == 2
     assert "pip install 'skelcsp[plots]'" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+# -- infeasible scenes ------------------------------------------------------------------
+def test_infeasible_scenes_are_built_as_described():
+    boxed = infeasible_scene("boxed-object")
+    assert sorted(boxed.obstacles) == ["post1", "post2", "post3", "post4"]
+    closed = infeasible_scene("closed-table", domain="D2")
+    assert sorted(closed.obstacles) == ["lid", "wall_u+", "wall_u-", "wall_v+", "wall_v-"]
+    assert closed.sampling.preset == "D2"
+    one = infeasible_scene("one-place")
+    assert len(one.obstacles) == 9  # the D1 grid is 2 x 5: all cells but one
+    for scene in (boxed, closed, one):
+        assert scene.objects == _base_scene().objects and scene.robots == _base_scene().robots
+    with pytest.raises(ValueError, match="unknown infeasible kind"):
+        infeasible_scene("open-table")
+
+
+def _verdict(kind, skeleton):
+    from skelcsp.compiler import check, compile_skeleton
+    from skelcsp.plugins import open_backend
+    from skelcsp.schemas.load import builtin
+
+    compiled = compile_skeleton(builtin(bench.SKELETONS[skeleton]), scene=infeasible_scene(kind))
+    with open_backend("pybullet", compiled.scene, compiled.model.robots) as backend:
+        return check(compiled, backend)
+
+
+@pytest.mark.parametrize("kind, skeleton, variable", [("boxed-object", "P1", "Hgrasp"),
+                                                      ("one-place", "P2", "Oplace2")])
+def test_infeasible_scenes_are_infeasible(kind, skeleton, variable):
+    # closed-table is infeasible too, but its proof takes a thousand IK queries: the
+    # bench shows it.
+    result = _verdict(kind, skeleton)
+    assert result.status == "infeasible" and result.stats["path_checks"] == 0
+    assert result.failure["variable"] == variable
+
+
+def test_one_place_leaves_room_for_one_object():
+    assert _verdict("one-place", "P1").status == "feasible"
 
 
 @pytest.fixture(scope="module")
