@@ -53,7 +53,7 @@ ORDERINGS = ("paper", "action", "mrv", "degree", "random")
 #: The values of :attr:`SolverOptions.path_checks`.
 PATH_CHECKS = ("on-bind", "group", "pose-complete")
 #: The values of :attr:`SolverOptions.propagation`.
-PROPAGATIONS = ("pose-fc", "fc", "ac", "none")
+PROPAGATIONS = ("pose-fc", "pose-mfc", "fc", "ac", "none")
 KINDS = ("pose", "path")
 
 
@@ -631,15 +631,36 @@ class _Search:
                 single.append((free[0], e))
             elif len(free) == 2 and mode == "ac":
                 double += [(free[0], e), (free[1], e)]
+        if mode == "pose-mfc":
+            for u in dict.fromkeys(u for u, _ in single):
+                if not self._support(u, depth):
+                    return False
         # Forward-checking arcs first: they are cheaper and shrink the domains the
         # two-variable arcs then search for supports.
-        if not self._revise_all(single + double, depth):
+        elif not self._revise_all(single + double, depth):
             return False
         for u, e in learned:
             if self._drop_nogoods(u, e) and self.size[u] == 0:
                 self._wipe(u, depth)
                 return False
         return True
+
+    def _support(self, u, depth: int) -> bool:
+        """Minimal forward checking: remove u's values, in order, until one satisfies
+        every pose constraint on u whose other variables are bound; False if none does.
+
+        It removes what forward checking would remove up to the first supporting value
+        and detects the same wipeouts, without checking the values after it: those are
+        checked if and when the search binds them."""
+        entries = [e for e in self.checks[u]
+                   if e.kind == "pose" and all(w == u or w in self.assigned for w in e.scope)]
+        for i in self._alive(u):
+            failed = next((e for e in entries if not self._holds(e, {u: i})), None)
+            if failed is None:
+                return True
+            self._prune(u, i, failed)
+        self._wipe(u, depth)
+        return False
 
     def _wipe(self, u, depth: int) -> None:
         self.wiped = Wipeout(u, self._culprits(u), "search", depth, self._context(u))

@@ -12,7 +12,7 @@ import os
 import subprocess
 import sys
 
-from skelcsp.evaluation.grid import FIGURES, METRICS, PAPER_SPEEDUP, RATIO_METRICS, Cell, Config
+from skelcsp.evaluation.grid import FIGURES, METRICS, PAPER_SPEEDUP, RATIO_METRICS, SKELCSP_FIGURES, Cell, Config
 from skelcsp.evaluation.stats import aggregate, cell_labels, ratios, summary
 
 __all__ = ["make_report", "render_table", "code_state", "format_duration", "path_checks_per_constraint"]
@@ -80,7 +80,8 @@ def render_table(report: dict) -> str:
         lines.append("")
         if cell.get("infeasible"):
             lines.append(f"{cell['name']}  (infeasible by construction: {cell['infeasible']}; {label})")
-            if "feasible" in label:
+            if report["labels"].get(cell["name"], {}).get("seeds") and \
+                    "feasible" in report["labels"][cell["name"]]["seeds"].values():
                 lines.append("  ! a configuration found a solution on a scene built to have none")
         else:
             lines.append(f"{cell['name']}  ({cell['obstacles_per_table']} obstacles per table; {label})")
@@ -149,6 +150,8 @@ def _ratio_rows(rats: dict, cells: list[str], m: str, reference: str) -> list[li
     for c, per in rats.items():
         r = per[m]
         values = [x for x in r["cells"].values() if x]
+        if not values:
+            continue   # a configuration that did not run on these cells
         if r["gmean_at_least"] is not None:
             bound = ">=" if r["at_least"] else ""
             low = min(x["value"] for x in values)
@@ -236,7 +239,9 @@ def make_report(records: list[dict], cells: list[Cell], configs: list[Config], c
     names = [c.name for c in configs]
     feasible = [c.name for c in cells if not c.infeasible]
     infeasible = [c.name for c in cells if c.infeasible]
-    rats = ratios(agg, feasible, names) if "paper" in names else {}
+    # The paper's speed-ups are over the baselines of its own figures.
+    mine = {n for f in SKELCSP_FIGURES for _, n in FIGURES[f]["series"]} - {"paper", "lozano-perez", "lagriffoul"}
+    rats = ratios(agg, feasible, [n for n in names if n not in mine]) if "paper" in names else {}
     skelcsp = {}
     if "skelcsp" in names:
         skelcsp = {"feasible": ratios(agg, feasible, names, reference="skelcsp") if feasible else {},

@@ -480,3 +480,31 @@ def test_the_dataset_is_scenes_times_skeletons_as_batch_jobs(tmp_path):
     assert "object02" in (tmp_path / "skeletons" / "P1-object02.yaml").read_text()
     crowded = load_scene(jobs[-1].scene)         # scene 3: no keep-clear zones, 11 obstacles a table
     assert len(crowded.obstacles) == 22 and len(load_scene(jobs[0].scene).obstacles) == 0
+
+
+def test_report_sets_skelcsp_against_every_configuration():
+    feasible = bench.select_cells(("P1",), ("D1",), ("O1",))
+    cells = feasible + bench.select_cells(("P1",), ("D1",), (), infeasible=("boxed-object",))
+    configs, canonical = bench.dedup_configs((13, 14))
+    recs = []
+    for s in range(2):
+        for c, path, secs in (("skelcsp", 10, 1.0), ("paper", 19, 2.0), ("lagriffoul", 28, 3.0),
+                              ("lozano-perez", 10, 4.0)):
+            recs.append(_rec("P1-D1-O1", c, s, path=path, seconds=secs))
+            recs.append(_rec("P1-D1-boxed-object", c, s, status="infeasible", path=0 if c in ("skelcsp", "lozano-perez")
+                             else 9, seconds=secs))
+    for r in recs:
+        r["stats"]["path_constraints"] = 10
+    report = bench.make_report(recs, cells, configs, canonical, (13, 14), {"backend": "pybullet", "seeds": [0, 1],
+                               "timeout": 60, "jobs": 2}, 1.0)
+    assert set(report["ratios"]) == {"lozano-perez", "lagriffoul"}   # the paper's own figures
+    feasible_rats = report["skelcsp"]["feasible"]
+    assert feasible_rats["lozano-perez"]["seconds"]["cells"]["P1-D1-O1"] == {"value": 4.0, "bound": "="}
+    infeasible_rats = report["skelcsp"]["infeasible"]
+    assert infeasible_rats["paper"]["path_checks"]["cells"]["P1-D1-boxed-object"] == {"value": 9.0, "bound": ">="}
+    assert report["skelcsp"]["path_checks_per_constraint"] == {"P1-D1-O1": {"median": 1.0, "max": 1.0, "n": 2}}
+    (fig14,) = [f for f in report["summary"] if f["figure"] == 14]
+    assert fig14["reference"] == "skelcsp" and fig14["agrees"]["seconds"]
+    text = bench.render_table(report)
+    assert "infeasible by construction: boxed-object" in text and "a configuration found a solution" not in text
+    assert "skelcsp on infeasible cells" in text and ">=9.00x" in text

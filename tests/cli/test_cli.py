@@ -98,3 +98,26 @@ def test_path_budget_reaches_the_backend_and_must_be_positive(capsys):
     assert "verdict: FEASIBLE" in capsys.readouterr().out
     assert main(["check", "--path-budget", "0"]) == 2
     assert "--path-budget: expected at least 1, got 0" in capsys.readouterr().err
+
+
+def test_each_command_is_registered_by_the_module_the_table_names():
+    import importlib
+
+    import skelcsp.cli as cli
+
+    registered = {}
+    for module in cli._COMMAND_MODULES:
+        parser = cli.argparse.ArgumentParser()
+        sub = parser.add_subparsers()
+        importlib.import_module(module).register(sub)
+        registered.update({name: module for name in sub.choices})
+    assert registered == cli._COMMANDS
+
+
+def test_check_imports_neither_rendering_nor_the_bench():
+    script = ("import sys; from skelcsp.cli import _parser; _parser(['check']).parse_args(['check']); "
+              "print(sorted(m for m in sys.modules if m.startswith(('skelcsp.pictures', 'skelcsp.evaluation'))))")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+    full = run("--help")
+    assert full.returncode == 0 and "bench" in full.stdout and "render" in full.stdout
