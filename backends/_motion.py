@@ -28,7 +28,9 @@ never calls ``setSeed`` seeds from the clock, so two runs differ. Hence
 :func:`seed_process` is called by every backend before it plans: the first call in a
 process fixes OMPL's seed from the backend's seed, so two processes started with the
 same seed that ask the same queries in the same order (the solver is deterministic) get
-the same paths and verdicts. Within a process, a path verdict can still depend on how
+the same paths and verdicts. The seed is handed to OMPL just before the process's first
+OMPL object is made, and OMPL is imported only then: a check whose motions all pass
+step 1 never loads it. Within a process, a path verdict can still depend on how
 many plans came before it; step 1 makes most verdicts independent of that, and the
 timeout is set far above typical planning times (tens of ms) so that a feasible query
 is found whatever seeds its planner gets.
@@ -36,6 +38,7 @@ is found whatever seeds its planner gets.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import time
@@ -50,9 +53,10 @@ __all__ = ["PlanResult", "seed_process", "plan_se2", "plan_joints", "stable_seed
 State = tuple[float, ...]
 Validity = Callable[[State], bool]
 
-# The seed OMPL's generator was given in this process (None: not yet). A plain int:
-# keeping an OMPL object here would leak at exit.
+# The seed OMPL's generator is given in this process (None: not yet chosen), and whether
+# it was handed over. Plain values: keeping an OMPL object here would leak at exit.
 _process_seed: int | None = None
+_seed_applied = False
 
 
 @dataclass(frozen=True)
@@ -81,21 +85,28 @@ def seed_process(seed: int) -> int:
     """Seed OMPL's process-wide generator once, from ``seed``; returns the OMPL seed in
     force (the first caller's). Later calls, with any seed, change nothing."""
     global _process_seed
-    if _process_seed is not None:
-        return _process_seed
+    if _process_seed is None:
+        _process_seed = stable_seed("ompl", seed) % (2**31 - 1) + 1   # OMPL rejects 0
+    return _process_seed
+
+
+def _ompl_base():
+    """``ompl.base``, with OMPL's generator seeded first (once per process)."""
+    global _seed_applied
+    import ompl.base as ob
     import ompl.util as ou
 
-    value = stable_seed("ompl", seed) % (2**31 - 1) + 1   # OMPL rejects 0
-    # If something else in the process created an OMPL RNG first, setSeed logs an error
-    # and does nothing; silence the log, there is nothing better to do then.
-    level = ou.getLogLevel()
-    ou.setLogLevel(ou.LOG_NONE)
-    try:
-        ou.RNG.setSeed(value)
-    finally:
-        ou.setLogLevel(level)
-    _process_seed = value
-    return value
+    if not _seed_applied and _process_seed is not None:
+        _seed_applied = True
+        # If something else in the process created an OMPL RNG first, setSeed logs an
+        # error and does nothing; silence the log, there is nothing better to do then.
+        level = ou.getLogLevel()
+        ou.setLogLevel(ou.LOG_NONE)
+        try:
+            ou.RNG.setSeed(_process_seed)
+        finally:
+            ou.setLogLevel(level)
+    return ob
 
 
 def interpolate_se2(a: State, b: State, step: float, radius: float) -> list[State]:
@@ -110,11 +121,15 @@ def interpolate_se2(a: State, b: State, step: float, radius: float) -> list[Stat
 def interpolate_joints(a: State, b: State, step: float) -> list[State]:
     """States from ``a`` to ``b`` (both included), no joint moving more than ``step``
     between consecutive ones."""
-    n = max(1, math.ceil(max(abs(y - x) for x, y in zip(a, b)) / step))
-    return [tuple(x + (y - x) * i / n for x, y in zip(a, b)) for i in range(n + 1)]
+    deltas = [y - x for x, y in zip(a, b)]
+    n = max(1, math.ceil(max(abs(d) for d in deltas) / step))
+    pairs = list(zip(a, deltas))
+    # x + (y - x) * i / n, evaluated in that order: the same floats as the formula.
+    return [tuple([x + d * i / n for x, d in pairs]) for i in range(n + 1)]
 
 
-def _bisection_order(n: int) -> list[int]:
+@functools.lru_cache(maxsize=256)
+def _bisection_order(n: int) -> tuple[int, ...]:
     """Indices 0..n-1 coarse to fine (middle first), so a blocked motion fails early."""
     order, seen = [], set()
     stride = 1
@@ -127,7 +142,7 @@ def _bisection_order(n: int) -> list[int]:
                 order.append(i)
         stride //= 2
     order.extend(i for i in range(n) if i not in seen)
-    return order
+    return tuple(order)
 
 
 def _all_valid(states: Sequence[State], valid: Validity) -> bool:
@@ -164,8 +179,10 @@ def _chain(states: Sequence[State], densify) -> list[State]:
     return dense
 
 
-def _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
-         resolution, timeout, attempts, shortcuts=()) -> PlanResult:
+def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
+         timeout, attempts, shortcuts=()) -> PlanResult:
+    """Plan: straight motion, shortcuts, then RRT-Connect on ``make_space()`` (its state
+    space and validity resolution; made only if it comes to that)."""
     t0 = time.perf_counter()
     if _all_valid(densify(start, goal), dense_valid):
         return PlanResult((start, goal), direct=True, seconds=time.perf_counter() - t0)
@@ -181,11 +198,14 @@ def _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
             return PlanResult(tuple(states), direct=True, seconds=time.perf_counter() - t0)
     grazes = 0
     tries = 0
+    space = resolution = None
     while tries < attempts:
         left = timeout - (time.perf_counter() - t0)
         if left <= 0.0:
             break
         tries += 1
+        if space is None:
+            space, resolution = make_space()
         raw = _plan(space, to_state, from_state, valid, start, goal, resolution, left)
         if raw is None:
             break
@@ -213,21 +233,22 @@ def plan_se2(valid: Validity, start: State, goal: State,
     lists (or callables returning one, or None) tried, densely checked, after the
     straight motion and before OMPL.
     """
-    import ompl.base as ob
-
     dense_valid = dense_valid or valid
     # OMPL's SE(2) yaw lies in [-pi, pi): a goal at pi is out of bounds and skipped.
     start = (start[0], start[1], wrap_angle(start[2]))
     goal = (goal[0], goal[1], wrap_angle(goal[2]))
-    space = ob.SE2StateSpace()
-    rb = ob.RealVectorBounds(2)
-    rb.setLow(0, bounds[0])
-    rb.setHigh(0, bounds[1])
-    rb.setLow(1, bounds[2])
-    rb.setHigh(1, bounds[3])
-    space.setBounds(rb)
-    # SE2 distance is |dxy| + 0.5 |dyaw|; the resolution is a fraction of the extent.
-    resolution = step / space.getMaximumExtent()
+
+    def make_space():
+        ob = _ompl_base()
+        space = ob.SE2StateSpace()
+        rb = ob.RealVectorBounds(2)
+        rb.setLow(0, bounds[0])
+        rb.setHigh(0, bounds[1])
+        rb.setLow(1, bounds[2])
+        rb.setHigh(1, bounds[3])
+        space.setBounds(rb)
+        # SE2 distance is |dxy| + 0.5 |dyaw|; the resolution is a fraction of the extent.
+        return space, step / space.getMaximumExtent()
 
     def to_state(s, v):
         s.setXY(v[0], v[1])
@@ -239,8 +260,8 @@ def plan_se2(valid: Validity, start: State, goal: State,
     def densify(a, b):
         return interpolate_se2(a, b, dense_step, radius)
 
-    return _run(space, to_state, from_state, valid, dense_valid, start, goal, densify,
-                resolution, timeout, attempts, shortcuts)
+    return _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
+                timeout, attempts, shortcuts)
 
 
 def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tuple[float, float]],
@@ -253,17 +274,18 @@ def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tup
     moving more than ``dense_step`` between checks. ``shortcuts`` as for
     :func:`plan_se2`.
     """
-    import ompl.base as ob
-
     dense_valid = dense_valid or valid
     n = len(limits)
-    space = ob.RealVectorStateSpace(n)
-    rb = ob.RealVectorBounds(n)
-    for i, (lo, hi) in enumerate(limits):
-        rb.setLow(i, lo)
-        rb.setHigh(i, hi)
-    space.setBounds(rb)
-    resolution = step / space.getMaximumExtent()
+
+    def make_space():
+        ob = _ompl_base()
+        space = ob.RealVectorStateSpace(n)
+        rb = ob.RealVectorBounds(n)
+        for i, (lo, hi) in enumerate(limits):
+            rb.setLow(i, lo)
+            rb.setHigh(i, hi)
+        space.setBounds(rb)
+        return space, step / space.getMaximumExtent()
 
     def to_state(s, v):
         for i in range(n):
@@ -275,5 +297,5 @@ def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tup
     def densify(a, b):
         return interpolate_joints(a, b, dense_step)
 
-    return _run(space, to_state, from_state, valid, dense_valid, tuple(start), tuple(goal), densify,
-                resolution, timeout, attempts, shortcuts)
+    return _run(make_space, to_state, from_state, valid, dense_valid, tuple(start), tuple(goal), densify,
+                timeout, attempts, shortcuts)
