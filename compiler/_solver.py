@@ -17,7 +17,8 @@ candidates the search later drops (see :class:`SolverOptions`): path constraints
 path constraint **backjumps** to the deepest variable of its scope (conflict-directed
 backjumping, Prosser 1993, here on top of forward checking), and its failure is kept as a
 **nogood** that forward checking uses to drop the same combination wherever it would
-come back.
+come back. Forward checking is **minimal** (Dent & Mercer 1994): it looks at a
+neighbour's values only until one fits.
 
 The solver is generic: it calls a constraint only as ``c(variables, domains,
 assignments)`` with every variable of the constraint's scope bound (hypothetically during
@@ -69,6 +70,10 @@ class SolverOptions:
       ``random``: one static order shuffled with ``seed``.
     * ``propagation`` after a consistent binding:
       ``pose-fc``: forward checking with pose constraints (the paper);
+      ``pose-mfc``: minimal forward checking with pose constraints (Dent & Mercer): the
+      same wipeouts, found by checking a neighbour's values only up to the first one that
+      fits; the rest are checked if and when they are bound. A pose check that needs IK
+      costs milliseconds, and most of forward checking's are on values never bound;
       ``fc``: forward checking with every constraint;
       ``ac``: arc consistency maintained over pose constraints;
       ``none``: only check constraints once all their variables are bound.
@@ -101,7 +106,7 @@ class SolverOptions:
     """
 
     ordering: str = "paper"
-    propagation: str = "pose-fc"
+    propagation: str = "pose-mfc"
     preprocessing: bool = True
     constraint_ordering: bool = True
     path_checks: str = "pose-complete"
@@ -127,15 +132,15 @@ class SolverOptions:
 
 # The paper's search checks a path constraint as soon as its variables are bound, with
 # plain chronological backtracking.
-_PAPER_SEARCH = {"path_checks": "on-bind", "backjumping": False, "nogoods": False}
+_PAPER_SEARCH = {"propagation": "pose-fc", "path_checks": "on-bind", "backjumping": False, "nogoods": False}
 
 # ``skelcsp`` is this library's method (the defaults); ``paper`` is Lee & Kim's, and section
 # 5.2 compares it with the two reimplementations after it.
 PRESETS: dict[str, SolverOptions] = {
     "skelcsp": SolverOptions(),
     "paper": SolverOptions(**_PAPER_SEARCH),
-    "lozano-perez": SolverOptions(ordering="mrv", propagation="ac", **_PAPER_SEARCH),
-    "lagriffoul": SolverOptions(ordering="action", propagation="pose-fc", **_PAPER_SEARCH),
+    "lozano-perez": SolverOptions(**{**_PAPER_SEARCH, "ordering": "mrv", "propagation": "ac"}),
+    "lagriffoul": SolverOptions(ordering="action", **_PAPER_SEARCH),
 }
 
 

@@ -56,6 +56,7 @@ CONFIGS: dict[str, tuple[str, dict]] = {
     "skelcsp-on-bind": ("skelcsp", {"path_checks": "on-bind"}),
     "skelcsp-no-backjumping": ("skelcsp", {"backjumping": False}),
     "skelcsp-no-nogoods": ("skelcsp", {"nogoods": False}),
+    "skelcsp-full-fc": ("skelcsp", {"propagation": "pose-fc"}),
 }
 
 #: Figure -> title, series [(label in the figure, configuration)], the paper's finding
@@ -88,9 +89,10 @@ FIGURES: dict[int, dict] = {
     15: {"title": "skelcsp's search, one switch at a time",
          "series": [("skelcsp", "skelcsp"), ("paths at group end", "skelcsp-group"),
                     ("paths on binding", "skelcsp-on-bind"), ("no backjumping", "skelcsp-no-backjumping"),
-                    ("no nogoods", "skelcsp-no-nogoods")],
+                    ("no nogoods", "skelcsp-no-nogoods"), ("full forward checking", "skelcsp-full-fc")],
          "finding": "(not in the paper) each switch of the skelcsp preset saves path checks or time",
-         "order": ["skelcsp", "paths at group end", "no nogoods", "no backjumping", "paths on binding"],
+         "order": ["skelcsp", "full forward checking", "paths at group end", "no nogoods", "no backjumping",
+                   "paths on binding"],
          "reference": "skelcsp"},
 }
 #: The figures about skelcsp itself: their configurations also run on the infeasible cells.

@@ -159,7 +159,7 @@ def test_paper_preset_runs_once_for_all_figures():
     configs, canonical = bench.dedup_configs(bench.DEFAULT_FIGURES)
     names = [c.name for c in configs]
     assert names.count("paper") == 1 and len(names) == len(set(names)) == 12
-    assert len(bench.dedup_configs()[0]) == 16  # Figure 15 adds skelcsp's four ablations
+    assert len(bench.dedup_configs()[0]) == 17  # Figure 15 adds skelcsp's five ablations
     assert canonical["pose-fc"] == "paper" and "pose-fc" not in names
     assert "pose-fc" in next(c for c in configs if c.name == "paper").aliases
     for f in bench.DEFAULT_FIGURES:
@@ -175,6 +175,7 @@ def test_each_config_resolves_to_the_options_it_names():
     assert not by["no-preprocessing"].preprocessing and not by["no-constraint-ordering"].constraint_ordering
     assert by["skelcsp"].path_checks == "pose-complete" and by["skelcsp-group"].path_checks == "group"
     assert not by["skelcsp-no-backjumping"].backjumping and not by["skelcsp-no-nogoods"].nogoods
+    assert by["skelcsp"].propagation == "pose-mfc" and by["skelcsp-full-fc"].propagation == "pose-fc"
     # every pair of configurations differs in at least one option
     keys = {(o.ordering, o.propagation, o.preprocessing, o.constraint_ordering, o.path_checks, o.backjumping,
              o.nogoods) for o in by.values()}

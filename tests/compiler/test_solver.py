@@ -48,9 +48,10 @@ class Pred(Constraint):
 # Every combination of the paper's switches with the paper's search, and every
 # combination of the search switches (deferred path checks, backjumping, nogoods) with
 # every ordering and propagation.
-PAPER_SEARCH = {"path_checks": "on-bind", "backjumping": False, "nogoods": False}
+PAPER_SEARCH = {"propagation": "pose-fc", "path_checks": "on-bind", "backjumping": False, "nogoods": False}
 ALL_OPTIONS = [
-    SolverOptions(ordering=o, propagation=p, preprocessing=pre, constraint_ordering=co, seed=3, **PAPER_SEARCH)
+    SolverOptions(**{**PAPER_SEARCH, "ordering": o, "propagation": p, "preprocessing": pre,
+                     "constraint_ordering": co, "seed": 3})
     for o in ("paper", "action", "mrv", "degree", "random")
     for p in PROPAGATIONS
     for pre in (True, False)
@@ -267,6 +268,33 @@ def test_constraint_ordering_checks_pose_before_path(ordered, path_calls):
     assert path.calls == path_calls
 
 
+def test_minimal_forward_checking_stops_at_the_first_supporting_value():
+    # Binding x: forward checking asks about every value of y, minimal forward checking
+    # only until one fits; the search then binds that one.
+    c = Pred(lambda x, y: y >= 2)
+    domains = {"x": [1], "y": [1, 2, 3, 4]}
+    fc = make_problem(domains, [(c, ["x", "y"])], options_from("lagriffoul"), action_index={"y": 1})
+    assert fc.getSolution() == {"x": 1, "y": 2}
+    assert c.calls == [(1, 1), (1, 2), (1, 3), (1, 4)]
+    c.calls.clear()
+    mfc = make_problem(domains, [(c, ["x", "y"])], options_from("lagriffoul", propagation="pose-mfc"),
+                       action_index={"y": 1})
+    assert mfc.getSolution() == {"x": 1, "y": 2}
+    assert c.calls == [(1, 1), (1, 2)]
+
+
+def test_minimal_forward_checking_detects_the_wipeouts_of_forward_checking():
+    # y's values each fail one of two constraints: no value supports x=1.
+    a = Pred(lambda x, y: y != 1, name="a")
+    b = Pred(lambda x, y: y != 2, name="b")
+    for propagation in ("pose-fc", "pose-mfc"):
+        p = make_problem({"x": [1], "y": [1, 2]}, [(a, ["x", "y"]), (b, ["x", "y"])],
+                         options_from("lagriffoul", propagation=propagation))
+        assert p.getSolution() is None
+        failure = p.getSolver().report.failure
+        assert failure.variable == "y" and set(failure.constraints) == {a, b} and p.getSolver().report.nodes == 1
+
+
 def test_value_checked_by_forward_checking_is_not_checked_again():
     c = Pred(lambda x, y: x != y)
     p = make_problem({"x": [1, 2], "y": [1, 2, 3]}, [(c, ["x", "y"])], options_from("lagriffoul"))
@@ -434,11 +462,11 @@ def test_paper_ordering_follows_priority_then_current_domain_size():
     constraints = [(Pred(lambda a, b: b != a, name="ab"), ["a", "b"]),
                    (Pred(lambda a, c: c == a + 1, name="ac"), ["a", "c"])]
     priority = {"a": (0, 0), "b": (1, 0), "c": (1, 0), "d": (2, 0)}
-    p = make_problem(domains, constraints, priority=priority)
+    p = make_problem(domains, constraints, PRESETS["paper"], priority=priority)
     assert p.getSolution() == {"d": 1, "b": 2, "c": 2, "a": 1}
     assert p.getSolver().report.order == ["a", "c", "b", "d"]
     # Without priorities, MRV alone picks a (two values) then c.
-    p = make_problem(domains, constraints)
+    p = make_problem(domains, constraints, PRESETS["paper"])
     p.getSolution()
     assert p.getSolver().report.order[:2] == ["a", "c"]
 
@@ -487,9 +515,10 @@ def test_random_ordering_is_seed_deterministic():
 def test_presets_and_options():
     assert PRESETS["skelcsp"] == SolverOptions() == options_from() == FeasibilitySolver().options
     assert PRESETS["paper"] == SolverOptions(**PAPER_SEARCH)
-    assert PRESETS["lozano-perez"] == SolverOptions(ordering="mrv", propagation="ac", **PAPER_SEARCH)
-    assert PRESETS["lagriffoul"] == SolverOptions(ordering="action", propagation="pose-fc", **PAPER_SEARCH)
+    assert PRESETS["lozano-perez"] == SolverOptions(**{**PAPER_SEARCH, "ordering": "mrv", "propagation": "ac"})
+    assert PRESETS["lagriffoul"] == SolverOptions(ordering="action", **PAPER_SEARCH)
     assert options_from("lagriffoul", seed=4) == SolverOptions(ordering="action", seed=4, **PAPER_SEARCH)
+    assert PRESETS["skelcsp"].propagation == "pose-mfc" and PRESETS["skelcsp"].path_checks == "pose-complete"
     assert FeasibilitySolver("lozano-perez").options == PRESETS["lozano-perez"]
     with pytest.raises(ValueError, match="unknown solver preset"):
         options_from("nope")
