@@ -1,9 +1,9 @@
 """Jobs of a batch: one skeleton to check on one scene, read from a JSON-lines file.
 
 A job line names ``id``, ``skeleton`` and ``scene``, and optionally ``domain``, ``backend``,
-the solver options of ``skelcsp check`` (``preset``, ``ordering``, ``propagation``,
-``preprocessing``, ``constraint_ordering``), ``seed``, ``timeout`` and the backend's
-``path_budget``::
+the solver options of ``skelcsp check`` (``preset``, default ``skelcsp``, ``ordering``,
+``propagation``, ``preprocessing``, ``constraint_ordering``, ``path_checks``,
+``backjumping``, ``nogoods``), ``seed``, ``timeout`` and the backend's ``path_budget``::
 
     {"id": "p1-s0", "skeleton": "plans/p1.yaml", "scene": "scenes/s0.yaml", "seed": 0, "timeout": 30}
 
@@ -36,22 +36,25 @@ class Job(BaseModel):
     scene: str
     domain: str | None = None
     backend: str = "pybullet"
-    preset: str = "paper"
+    preset: str = "skelcsp"
     ordering: str | None = None
     propagation: str | None = None
     preprocessing: bool | None = None
     constraint_ordering: bool | None = None
+    path_checks: str | None = None
+    backjumping: bool | None = None
+    nogoods: bool | None = None
     seed: int = Field(0, ge=0)
     timeout: float | None = Field(None, gt=0, allow_inf_nan=False)
     path_budget: int | None = Field(None, ge=1)
 
-    @field_validator("preset", "ordering", "propagation")
+    @field_validator("preset", "ordering", "propagation", "path_checks")
     @classmethod
     def _known_choice(cls, value: str | None, info) -> str | None:
         from skelcsp import compiler
 
         choices = {"preset": compiler.PRESETS, "ordering": compiler.ORDERINGS,
-                   "propagation": compiler.PROPAGATIONS}[info.field_name]
+                   "propagation": compiler.PROPAGATIONS, "path_checks": compiler.PATH_CHECKS}[info.field_name]
         if value is not None and value not in choices:
             raise ValueError(f"unknown {info.field_name} {value!r}: {did_you_mean(value, choices)}")
         return value
@@ -70,7 +73,8 @@ class Job(BaseModel):
 
     def solver_overrides(self) -> dict:
         """The options that replace the preset's, as :func:`skelcsp.compiler.options_from` takes them."""
-        fields = ("ordering", "propagation", "preprocessing", "constraint_ordering")
+        fields = ("ordering", "propagation", "preprocessing", "constraint_ordering", "path_checks", "backjumping",
+                  "nogoods")
         out = {f: getattr(self, f) for f in fields if getattr(self, f) is not None}
         return {**out, "seed": self.seed, "timeout": self.timeout}
 

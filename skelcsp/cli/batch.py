@@ -19,7 +19,8 @@ def register(sub) -> None:
     p = sub.add_parser(
         "batch", help="check many skeletons: a JSON-lines file of jobs on warm workers",
         description="Run every job of JOBS (one JSON object a line: id, skeleton, scene, and optionally domain, "
-        "backend, preset, ordering, propagation, preprocessing, constraint_ordering, seed, timeout, path_budget; "
+        "backend, preset (default skelcsp), ordering, propagation, preprocessing, constraint_ordering, path_checks, "
+        "backjumping, nogoods, seed, timeout, path_budget; "
         "paths "
         "relative to JOBS) and append one result line per job to --out as jobs finish: the id, what "
         "`skelcsp check --json` prints, the worker and the seconds. See docs/batch.md.")

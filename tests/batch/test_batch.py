@@ -274,3 +274,15 @@ def test_progress_counts_each_status():
         p.update({"id": "a", "status": "feasible"})
         p.update({"id": "b", "status": "timeout"})
     assert "2/2" in out.getvalue() and "feasible 1 timeout 1" in out.getvalue() and "last b timeout" in out.getvalue()
+
+
+def test_a_job_takes_skelcsps_search_switches_and_defaults_to_its_preset():
+    from skelcsp.batch import Job
+    from skelcsp.compiler import options_from
+
+    job = Job(id=1, skeleton="s.yaml", scene="c.yaml", path_checks="group", backjumping=False, nogoods=False)
+    assert job.preset == "skelcsp"
+    options = options_from(job.preset, **job.solver_overrides())
+    assert (options.path_checks, options.backjumping, options.nogoods) == ("group", False, False)
+    with pytest.raises(ValueError, match="path_checks"):
+        Job(id=1, skeleton="s.yaml", scene="c.yaml", path_checks="later")
