@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from typing import Callable, Iterable
 
-__all__ = ["validity", "base_vias", "joint_detours"]
+__all__ = ["validity", "base_vias", "pose_detours", "joint_detours"]
 
 Pairs = list[tuple[str, str]]
 
@@ -56,6 +56,15 @@ def base_vias(s, g) -> list[list[tuple]]:
         return math.hypot(v[0] - s[0], v[1] - s[1]) + math.hypot(g[0] - v[0], g[1] - v[1])
 
     return [[v] for v in sorted(vias, key=length)]
+
+
+def pose_detours(a: tuple, b: tuple, poses: list[tuple]) -> list[list[tuple]]:
+    """Two-waypoint detours of an arm from ``a`` to ``b`` through a natural arm pose
+    (an IK seed): unfold into it at ``a``'s first joint, swing the first joint round in
+    it, fold out of it at ``b``'s. A tucked arm folded behind the robot reaches the table
+    in front this way, where the straight motion through the pose sweeps the hand
+    through the robot's own base."""
+    return [[(a[0],) + tuple(p[1:]), (b[0],) + tuple(p[1:])] for p in poses if a[0] != b[0]]
 
 
 def joint_detours(a: tuple, b: tuple) -> list[list[tuple]]:

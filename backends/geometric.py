@@ -71,7 +71,7 @@ import numpy as np
 
 from skelcsp.backends import _motion as planning
 from skelcsp.backends import _shapes as shapes
-from skelcsp.backends._paths import base_vias, joint_detours, validity
+from skelcsp.backends._paths import base_vias, joint_detours, pose_detours, validity
 from skelcsp.backends._reach import ArmIK, mount_point
 from skelcsp.backends._staging import Attached, Staging
 from skelcsp.backends.protocol import TUCK, Held, Proximity, Verdict, World
@@ -511,7 +511,9 @@ class GeometricBackend:
                 staging.ride(obj, robot, hand, rel)
 
         plan_valid, dense_valid = self._validity(robot, place, attached, ends)
-        shortcuts = [[seed] for seed in self._ik.seeds(robot, hand) if seed not in configs]
+        seeds = self._ik.seeds(robot, hand)
+        shortcuts = [[seed] for seed in seeds if seed not in configs]
+        shortcuts += pose_detours(*configs, seeds)
         shortcuts += joint_detours(*configs)
         if not isinstance(start, str) and not isinstance(goal, str):
             shortcuts.insert(0, lambda: self._ik.cartesian(robot, hand, base, start, goal, configs))
