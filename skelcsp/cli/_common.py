@@ -46,20 +46,12 @@ def solver_options(args):
     from skelcsp.compiler import options_from
 
     overrides = {"seed": args.seed, "timeout": args.timeout}
-    if args.ordering:
-        overrides["ordering"] = args.ordering
-    if args.propagation:
-        overrides["propagation"] = args.propagation
-    if args.no_preprocessing:
-        overrides["preprocessing"] = False
-    if args.no_constraint_ordering:
-        overrides["constraint_ordering"] = False
-    if args.path_checks:
-        overrides["path_checks"] = args.path_checks
-    if args.no_backjumping:
-        overrides["backjumping"] = False
-    if args.no_nogoods:
-        overrides["nogoods"] = False
+    for option in ("ordering", "propagation", "path_checks"):
+        if getattr(args, option):
+            overrides[option] = getattr(args, option)
+    for option in ("preprocessing", "constraint_ordering", "backjumping", "nogoods"):
+        if getattr(args, f"no_{option}"):
+            overrides[option] = False
     return options_from(args.preset, **overrides)
 
 

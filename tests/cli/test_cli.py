@@ -121,3 +121,15 @@ def test_check_imports_neither_rendering_nor_the_bench():
     assert out.strip() == "[]"
     full = run("--help")
     assert full.returncode == 0 and "bench" in full.stdout and "render" in full.stdout
+
+
+def test_solver_switches_reach_the_options():
+    from skelcsp.cli import _parser
+    from skelcsp.cli._common import solver_options
+
+    args = _parser(["check"]).parse_args(["check", "--path-checks", "group", "--no-backjumping", "--no-nogoods"])
+    options = solver_options(args)
+    assert (options.path_checks, options.backjumping, options.nogoods) == ("group", False, False)
+    assert solver_options(_parser(["check"]).parse_args(["check"])).path_checks == "pose-complete"  # skelcsp's
+    paper = solver_options(_parser(["check"]).parse_args(["check", "--preset", "paper", "--no-preprocessing"]))
+    assert (paper.path_checks, paper.preprocessing) == ("on-bind", False)
