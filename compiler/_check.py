@@ -67,7 +67,7 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     report = solver.report
     seconds = time.perf_counter() - start
     model = compiled.model
-    stats = _stats(memo, model, seconds, report.nodes, report.backtracks)
+    stats = _stats(memo, model, seconds, report)
     if solution is not None:
         result = Result("feasible", describe_bindings(solution, model), list(report.order), stats)
         result.solution = dict(solution)
@@ -88,10 +88,11 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     return result
 
 
-def _stats(memo, model, seconds: float, nodes: int, backtracks: int) -> dict:
+def _stats(memo, model, seconds: float, report) -> dict:
     return {
         "pose_checks": memo.calls["pose"], "path_checks": memo.calls["path"],
-        "cache_hits": memo.hits, "backtracks": backtracks, "nodes": nodes,
+        "cache_hits": memo.hits, "backtracks": report.backtracks if report else 0,
+        "backjumps": report.backjumps if report else 0, "nodes": report.nodes if report else 0,
         "seconds": round(seconds, 4),
         "seconds_by_kind": {k: round(v, 4) for k, v in sorted(memo.seconds.items())},
         "variables": len(model.variables), "constraints": len(model.constraints),
@@ -114,10 +115,10 @@ def _without_variables(compiled: CompiledProblem, memo, backend) -> Result:
         constraint = PredicateConstraint(spec, model, memo)
         verdict = constraint.evaluate({})
         if not verdict.holds:
-            stats = _stats(memo, model, time.perf_counter() - start, 0, 0)
+            stats = _stats(memo, model, time.perf_counter() - start, None)
             return Result("infeasible", {}, [], stats, f"{constraint.name} fails on the initial poses",
                           [f"{spec.predicate}: {verdict.reason}"])
-    result = Result("feasible", {}, [], _stats(memo, model, time.perf_counter() - start, 0, 0))
+    result = Result("feasible", {}, [], _stats(memo, model, time.perf_counter() - start, None))
     result.trajectories, result.notes = build_trajectories(
         compiled, {}, memo, backend.backend if isinstance(backend, VerdictMemo) else backend)
     return result

@@ -28,6 +28,12 @@ __all__ = ["main"]
 
 _COMMAND_MODULES = ["skelcsp.cli.check", "skelcsp.cli.files", "skelcsp.cli.plugins", "skelcsp.cli.render",
                     "skelcsp.cli.plan", "skelcsp.cli.bench", "skelcsp.cli.batch"]
+#: Which module registers each command: running one imports only its module (rendering
+#: and the bench import modules of their own that ``check`` has no use for).
+_COMMANDS = {"check": "skelcsp.cli.check", "verify": "skelcsp.cli.check", "compile": "skelcsp.cli.check",
+             "validate": "skelcsp.cli.files", "schema": "skelcsp.cli.files", "backends": "skelcsp.cli.plugins",
+             "robots": "skelcsp.cli.plugins", "robot-check": "skelcsp.cli.plugins", "render": "skelcsp.cli.render",
+             "plan": "skelcsp.cli.plan", "bench": "skelcsp.cli.bench", "batch": "skelcsp.cli.batch"}
 
 ISSUES = "the skelcsp issue tracker"
 #: Problems printed of one report; a file with thousands of bad keys is told by its first.
@@ -39,11 +45,14 @@ class _Terminated(KeyboardInterrupt):
     child processes on KeyboardInterrupt (bench's workers) runs."""
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; given the arguments, with only the command they name when they name
+    one first (``--help`` and mistakes get every command)."""
     parser = argparse.ArgumentParser(
         prog="skelcsp", description="Check the motion feasibility of task plan skeletons.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in _COMMAND_MODULES:
+    first = argv[0] if argv else None
+    for module in [_COMMANDS[first]] if first in _COMMANDS else _COMMAND_MODULES:
         importlib.import_module(module).register(sub)
     return parser
 
@@ -67,8 +76,9 @@ def _sigterm_raises():
 def main(argv: list[str] | None = None) -> int:
     """Run the ``skelcsp`` command line; returns the exit code."""
     started = time.monotonic()
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = _parser().parse_args(argv)
+        args = _parser(argv).parse_args(argv)
     except SystemExit as exc:   # a usage error (2, told by argparse) or --help (0)
         return exc.code if isinstance(exc.code, int) else EXIT_INPUT
     # --timeout of check, verify and render covers the whole command from here.

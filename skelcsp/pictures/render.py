@@ -24,7 +24,6 @@ animation plays them; arms are drawn in the configurations the checks recorded.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path

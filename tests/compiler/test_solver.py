@@ -15,6 +15,7 @@ from constraint import Constraint, FunctionConstraint
 
 from skelcsp.compiler._solver import (
     PRESETS,
+    PROPAGATIONS,
     FeasibilitySolver,
     SolveReport,
     SolverOptions,
@@ -44,12 +45,25 @@ class Pred(Constraint):
         pass
 
 
+# Every combination of the paper's switches with the paper's search, and every
+# combination of the search switches (deferred path checks, backjumping, nogoods) with
+# every ordering and propagation.
+PAPER_SEARCH = {"propagation": "pose-fc", "path_checks": "on-bind", "backjumping": False, "nogoods": False}
 ALL_OPTIONS = [
-    SolverOptions(ordering=o, propagation=p, preprocessing=pre, constraint_ordering=co, seed=3)
+    SolverOptions(**{**PAPER_SEARCH, "ordering": o, "propagation": p, "preprocessing": pre,
+                     "constraint_ordering": co, "seed": 3})
     for o in ("paper", "action", "mrv", "degree", "random")
-    for p in ("pose-fc", "fc", "ac", "none")
+    for p in PROPAGATIONS
     for pre in (True, False)
     for co in (True, False)
+] + [
+    SolverOptions(ordering=o, propagation=p, path_checks=paths, backjumping=jump, nogoods=learn, seed=3)
+    for o in ("paper", "action", "mrv", "degree", "random")
+    for p in PROPAGATIONS
+    for paths in ("on-bind", "group", "pose-complete")
+    for jump in (True, False)
+    for learn in (True, False)
+    if paths != "on-bind" or jump or learn
 ]
 
 
@@ -143,7 +157,7 @@ def test_report_counts_match_calls_exactly():
     for seed in range(40):
         domains, constraints, priority, _ = random_csp(seed)
         constraints = [(c if isinstance(c, Pred) else Pred(c._func), s) for c, s in constraints]
-        for propagation in ("pose-fc", "fc", "ac", "none"):
+        for propagation in PROPAGATIONS:
             clear(constraints)
             p = make_problem(domains, constraints, options_from(propagation=propagation), priority=priority)
             p.getSolution()
@@ -152,7 +166,7 @@ def test_report_counts_match_calls_exactly():
                 assert report.calls[kind] == sum(len(c.calls) for c in logged(constraints) if c.kind == kind)
 
 
-@pytest.mark.parametrize("propagation", ["pose-fc", "fc", "ac", "none"])
+@pytest.mark.parametrize("propagation", PROPAGATIONS)
 def test_all_solutions_match_brute_force(propagation):
     # Enumeration is a stronger check of propagation: a value pruned wrongly shows up
     # as a missing solution even when another one exists.
@@ -254,6 +268,33 @@ def test_constraint_ordering_checks_pose_before_path(ordered, path_calls):
     assert path.calls == path_calls
 
 
+def test_minimal_forward_checking_stops_at_the_first_supporting_value():
+    # Binding x: forward checking asks about every value of y, minimal forward checking
+    # only until one fits; the search then binds that one.
+    c = Pred(lambda x, y: y >= 2)
+    domains = {"x": [1], "y": [1, 2, 3, 4]}
+    fc = make_problem(domains, [(c, ["x", "y"])], options_from("lagriffoul"), action_index={"y": 1})
+    assert fc.getSolution() == {"x": 1, "y": 2}
+    assert c.calls == [(1, 1), (1, 2), (1, 3), (1, 4)]
+    c.calls.clear()
+    mfc = make_problem(domains, [(c, ["x", "y"])], options_from("lagriffoul", propagation="pose-mfc"),
+                       action_index={"y": 1})
+    assert mfc.getSolution() == {"x": 1, "y": 2}
+    assert c.calls == [(1, 1), (1, 2)]
+
+
+def test_minimal_forward_checking_detects_the_wipeouts_of_forward_checking():
+    # y's values each fail one of two constraints: no value supports x=1.
+    a = Pred(lambda x, y: y != 1, name="a")
+    b = Pred(lambda x, y: y != 2, name="b")
+    for propagation in ("pose-fc", "pose-mfc"):
+        p = make_problem({"x": [1], "y": [1, 2]}, [(a, ["x", "y"]), (b, ["x", "y"])],
+                         options_from("lagriffoul", propagation=propagation))
+        assert p.getSolution() is None
+        failure = p.getSolver().report.failure
+        assert failure.variable == "y" and set(failure.constraints) == {a, b} and p.getSolver().report.nodes == 1
+
+
 def test_value_checked_by_forward_checking_is_not_checked_again():
     c = Pred(lambda x, y: x != y)
     p = make_problem({"x": [1, 2], "y": [1, 2, 3]}, [(c, ["x", "y"])], options_from("lagriffoul"))
@@ -323,7 +364,7 @@ def test_node_consistency_removes_and_records():
     assert even.calls == [(1,), (2,), (3,), (4,)]  # once each, never again in search
 
 
-@pytest.mark.parametrize("propagation", ["pose-fc", "ac", "none", "fc"])
+@pytest.mark.parametrize("propagation", PROPAGATIONS)
 def test_unary_path_constraints_are_preprocessed_only_with_full_forward_checking(propagation):
     # validBasePath(Binit, Breach) is unary: planning to every candidate up front would
     # waste the path checks that pose-first pruning saves.
@@ -421,11 +462,11 @@ def test_paper_ordering_follows_priority_then_current_domain_size():
     constraints = [(Pred(lambda a, b: b != a, name="ab"), ["a", "b"]),
                    (Pred(lambda a, c: c == a + 1, name="ac"), ["a", "c"])]
     priority = {"a": (0, 0), "b": (1, 0), "c": (1, 0), "d": (2, 0)}
-    p = make_problem(domains, constraints, priority=priority)
+    p = make_problem(domains, constraints, PRESETS["paper"], priority=priority)
     assert p.getSolution() == {"d": 1, "b": 2, "c": 2, "a": 1}
     assert p.getSolver().report.order == ["a", "c", "b", "d"]
     # Without priorities, MRV alone picks a (two values) then c.
-    p = make_problem(domains, constraints)
+    p = make_problem(domains, constraints, PRESETS["paper"])
     p.getSolution()
     assert p.getSolver().report.order[:2] == ["a", "c"]
 
@@ -472,10 +513,12 @@ def test_random_ordering_is_seed_deterministic():
 
 
 def test_presets_and_options():
-    assert PRESETS["paper"] == SolverOptions()
-    assert PRESETS["lozano-perez"].ordering == "mrv" and PRESETS["lozano-perez"].propagation == "ac"
-    assert PRESETS["lagriffoul"].ordering == "action" and PRESETS["lagriffoul"].propagation == "pose-fc"
-    assert options_from("lagriffoul", seed=4) == SolverOptions(ordering="action", seed=4)
+    assert PRESETS["skelcsp"] == SolverOptions() == options_from() == FeasibilitySolver().options
+    assert PRESETS["paper"] == SolverOptions(**PAPER_SEARCH)
+    assert PRESETS["lozano-perez"] == SolverOptions(**{**PAPER_SEARCH, "ordering": "mrv", "propagation": "ac"})
+    assert PRESETS["lagriffoul"] == SolverOptions(ordering="action", **PAPER_SEARCH)
+    assert options_from("lagriffoul", seed=4) == SolverOptions(ordering="action", seed=4, **PAPER_SEARCH)
+    assert PRESETS["skelcsp"].propagation == "pose-mfc" and PRESETS["skelcsp"].path_checks == "pose-complete"
     assert FeasibilitySolver("lozano-perez").options == PRESETS["lozano-perez"]
     with pytest.raises(ValueError, match="unknown solver preset"):
         options_from("nope")
@@ -501,3 +544,150 @@ def test_report_is_a_fresh_dataclass_per_solve():
     p.getSolution()
     assert isinstance(first, SolveReport) and p.getSolver().report is not first
     assert first.calls == {"pose": 0, "path": 0} and first.nodes == 1
+
+
+# -- the skelcsp search: deferred path checks, backjumping, nogoods ----------------------
+
+
+@pytest.mark.parametrize("paths", ["group", "pose-complete"])
+def test_deferred_path_checks_wait_for_poses(paths):
+    # x=1 leaves y (in x's priority group) without values; the paper plans x's path
+    # first, skelcsp does not.
+    path = Pred(lambda x: True, kind="path", name="path")
+    pose = Pred(lambda x, y: y == x, name="pose")
+    domains = {"x": [1, 2], "y": [2, 3]}
+    constraints = [(path, ["x"]), (pose, ["x", "y"])]
+    priority = {"x": (0, 0), "y": (0, 1)}
+    p = make_problem(domains, constraints, PRESETS["paper"], priority=priority)
+    assert p.getSolution() == {"x": 2, "y": 2}
+    assert path.calls == [(1,), (2,)]
+    path.calls.clear()
+    p = make_problem(domains, constraints, options_from(path_checks=paths), priority=priority)
+    assert p.getSolution() == {"x": 2, "y": 2}
+    assert path.calls == [(2,)]
+
+
+def test_deferred_checks_run_shallowest_first_widest_first_among_ties():
+    order = []
+
+    def path(name, result=True):
+        return Pred(lambda *args: order.append(name) or result, kind="path", name=name)
+
+    domains = {"a": [1], "b": [1], "c": [1]}
+    constraints = [(path("bc"), ["b", "c"]), (path("c"), ["c"]), (path("abc"), ["a", "b", "c"]),
+                   (path("ab"), ["a", "b"]), (path("a"), ["a"])]
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority={"a": (0, 0), "b": (0, 1), "c": (0, 2)})
+    assert p.getSolution() == {"a": 1, "b": 1, "c": 1}
+    assert order == ["a", "ab", "abc", "bc", "c"]
+
+
+def test_group_deferral_checks_a_group_once_its_variables_are_bound():
+    # a and b form group 0, c group 1: a's and (a, b)'s paths are planned after b is
+    # bound, before c; c's after c.
+    order = []
+
+    def path(name):
+        return Pred(lambda *args: order.append(name) or True, kind="path", name=name)
+
+    def pose(name):
+        return Pred(lambda *args: order.append(name) or True, name=name)
+
+    domains = {"a": [1], "b": [1], "c": [1]}
+    constraints = [(path("a"), ["a"]), (path("ab"), ["a", "b"]), (path("c"), ["c"]), (pose("bc"), ["b", "c"])]
+    priority = {"a": (0, 0), "b": (0, 1), "c": (1, 0)}
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    assert p.getSolution() == {"a": 1, "b": 1, "c": 1}
+    assert order == ["bc", "a", "ab", "c"]  # bc: forward checking after b
+    order.clear()
+    p = make_problem(domains, constraints, options_from(path_checks="pose-complete"), priority=priority)
+    p.getSolution()
+    assert order == ["bc", "a", "ab", "c"] and p.getSolver().report.nodes == 3
+
+
+def test_failed_path_checks_go_first_next_time():
+    # After (b=1, c=1) failed "bc", the next pose-complete assignment checks "bc" before
+    # the shallower "a".
+    order = []
+
+    def path(name, func):
+        return Pred(lambda *args: order.append((name, args)) or func(*args), kind="path", name=name)
+
+    domains = {"a": [1], "b": [1], "c": [1, 2]}
+    constraints = [(path("a", lambda a: True), ["a"]), (path("bc", lambda b, c: c == 2), ["b", "c"])]
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority={"a": 0, "b": 0, "c": 1})
+    assert p.getSolution() == {"a": 1, "b": 1, "c": 2}
+    assert order == [("a", (1,)), ("bc", (1, 1)), ("bc", (1, 2))]
+
+
+def _jump_probe():
+    # a's first value fails a path constraint that only a's value decides; b and c have
+    # nothing to do with it.
+    fail = Pred(lambda a: a == 2, kind="path", name="fail")
+    domains = {"a": [1, 2], "b": [1, 2, 3], "c": [1, 2, 3]}
+    return domains, [(fail, ["a"])], fail, {"a": (0, 0), "b": (0, 1), "c": (0, 2)}
+
+
+def test_a_failed_path_check_backjumps_to_the_deepest_variable_of_its_scope():
+    domains, constraints, fail, priority = _jump_probe()
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    assert p.getSolution() == {"a": 2, "b": 1, "c": 1}
+    report = p.getSolver().report
+    assert fail.calls == [(1,), (2,)]
+    assert report.backjumps == 2  # c and b, left without trying their other values
+    assert report.nodes == 6      # a, b, c twice
+    chronological = make_problem(domains, constraints, options_from(backjumping=False), priority=priority)
+    assert chronological.getSolution() == {"a": 2, "b": 1, "c": 1}
+    assert chronological.getSolver().report.nodes > report.nodes
+
+
+def test_without_backjumping_a_failure_is_passed_up_to_the_variable_it_rejects():
+    domains, constraints, fail, priority = _jump_probe()
+    domains["a"] = [1]
+    p = make_problem(domains, constraints, options_from(backjumping=False), priority=priority)
+    assert p.getSolution() is None
+    report = p.getSolver().report
+    assert report.failure == Wipeout("a", (fail,), "search", 0, {})
+    assert report.rejections == {"a": {fail: 1}}
+
+
+def test_backjumping_over_a_wipeout_returns_to_its_cause():
+    # Binding c=1 leaves d without values because of a; b plays no part, so the search
+    # goes back to a, not to b.
+    ad = Pred(lambda a, c, d: a == 2 or c != 1 or d == 9, name="acd")
+    domains = {"a": [1, 2], "b": [1, 2, 3], "c": [1], "d": [1, 2]}
+    priority = {"a": (0, 0), "b": (0, 1), "c": (0, 2), "d": (0, 3)}
+    p = make_problem(domains, [(ad, ["a", "c", "d"])], PRESETS["skelcsp"], priority=priority)
+    assert p.getSolution() == {"a": 2, "b": 1, "c": 1, "d": 1}
+    assert p.getSolver().report.backjumps == 1
+    assert p.getSolver().report.nodes == 7  # a, b, c, then a again and the solution
+    chronological = make_problem(domains, [(ad, ["a", "c", "d"])], options_from(backjumping=False),
+                                 priority=priority)
+    chronological.getSolution()
+    assert chronological.getSolver().report.nodes == 11  # c under each value of b first
+
+
+def test_a_learned_nogood_is_never_bound_again():
+    # (b=1, c=1) fails its path check. Later d fails for a=1 and the search goes back to
+    # a; under a=2 forward checking drops c=1 for b=1 (the nogood), so the search never
+    # binds b=1, c=1 again, and with it never reaches d under b=1.
+    bc = Pred(lambda b, c: b != 1, kind="path", name="bc")
+    ad = Pred(lambda a, d: a != 1, kind="path", name="ad")
+    domains = {"a": [1, 2], "b": [1, 2], "c": [1], "d": [1]}
+    priority = {"a": (0, 0), "b": (0, 1), "c": (0, 2), "d": (0, 3)}
+    constraints = [(bc, ["b", "c"]), (ad, ["a", "d"])]
+    learned = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    forgetful = make_problem(domains, constraints, options_from(nogoods=False), priority=priority)
+    for p in (learned, forgetful):
+        clear(constraints)
+        assert p.getSolution() == {"a": 2, "b": 2, "c": 1, "d": 1}
+        assert bc.calls == [(1, 1), (2, 1)] and ad.calls == [(1, 1), (2, 1)]  # each asked once
+    # a=1: b=1 c=1 d=1, b=2 c=1 d=1; a=2: b=1 (c=1 dropped), b=2 c=1 d=1.
+    assert learned.getSolver().report.nodes == 12
+    assert forgetful.getSolver().report.nodes == 14  # binds b=1, c=1 and d again under a=2
+
+
+def test_backjumping_enumerates_every_solution():
+    # A solution below a variable forbids jumping over it, whatever fails later.
+    domains, constraints, fail, priority = _jump_probe()
+    p = make_problem(domains, constraints, PRESETS["skelcsp"], priority=priority)
+    assert len(p.getSolutions()) == 9
