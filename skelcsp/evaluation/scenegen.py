@@ -323,10 +323,10 @@ def infeasible_scene(kind: str, *, domain: str = "D1", base: Scene | None = None
                                "yaw": plane.yaw}
 
         wall_z, wall_h = (plane.height + inner) / 2, inner - plane.height
-        panel("wall_u+", hu - t / 2, 0.0, t, 2 * hv, wall_z, wall_h)
-        panel("wall_u-", -hu + t / 2, 0.0, t, 2 * hv, wall_z, wall_h)
-        panel("wall_v+", 0.0, hv - t / 2, 2 * hu - 2 * t, t, wall_z, wall_h)
-        panel("wall_v-", 0.0, -hv + t / 2, 2 * hu - 2 * t, t, wall_z, wall_h)
+        panel("wall_u_plus", hu - t / 2, 0.0, t, 2 * hv, wall_z, wall_h)
+        panel("wall_u_minus", -hu + t / 2, 0.0, t, 2 * hv, wall_z, wall_h)
+        panel("wall_v_plus", 0.0, hv - t / 2, 2 * hu - 2 * t, t, wall_z, wall_h)
+        panel("wall_v_minus", 0.0, -hv + t / 2, 2 * hu - 2 * t, t, wall_z, wall_h)
         panel("lid", 0.0, 0.0, 2 * hu, 2 * hv, inner + t / 2, t)
     else:  # one-place
         plane = scene.planes[place_on]

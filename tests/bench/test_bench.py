@@ -343,7 +343,7 @@ def test_infeasible_scenes_are_built_as_described():
     boxed = infeasible_scene("boxed-object")
     assert sorted(boxed.obstacles) == ["post1", "post2", "post3", "post4"]
     closed = infeasible_scene("closed-table", domain="D2")
-    assert sorted(closed.obstacles) == ["lid", "wall_u+", "wall_u-", "wall_v+", "wall_v-"]
+    assert sorted(closed.obstacles) == ["lid", "wall_u_minus", "wall_u_plus", "wall_v_minus", "wall_v_plus"]
     assert closed.sampling.preset == "D2"
     one = infeasible_scene("one-place")
     assert len(one.obstacles) == 9  # the D1 grid is 2 x 5: all cells but one
