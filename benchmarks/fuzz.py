@@ -25,6 +25,7 @@ import json
 import os
 import queue
 import random
+import signal
 import statistics
 import subprocess
 import sys
@@ -124,28 +125,37 @@ def _run_in_workers(cases: list[Case], jobs: int, progress) -> list[dict]:
     todo: queue.Queue = queue.Queue()
     for i in range(len(cases)):
         todo.put(i)
+    stop = threading.Event()
+    live: dict[int, _Worker] = {}   # thread -> its worker, to stop on Ctrl-C or SIGTERM
 
-    def serve():
-        worker = _Worker()
+    def serve(slot: int):
+        live[slot] = _Worker()
         try:
-            while True:
+            while not stop.is_set():
                 try:
                     i = todo.get_nowait()
                 except queue.Empty:
                     return
-                if not worker.alive() or worker.done >= RESTART_EVERY:
-                    worker.close()
-                    worker = _Worker()
-                results[i] = worker.ask(i, cases[i])
-                progress(results[i])
+                if not live[slot].alive() or live[slot].done >= RESTART_EVERY:
+                    live[slot].close()
+                    live[slot] = _Worker()
+                results[i] = live[slot].ask(i, cases[i])
+                if not stop.is_set():
+                    progress(results[i])
         finally:
-            worker.close()
+            live[slot].close()
 
-    threads = [threading.Thread(target=serve) for _ in range(jobs)]
+    threads = [threading.Thread(target=serve, args=(slot,)) for slot in range(jobs)]
     for t in threads:
         t.start()
-    for t in threads:
-        t.join()
+    try:
+        for t in threads:
+            t.join()
+    except KeyboardInterrupt:
+        stop.set()
+        for worker in list(live.values()):
+            worker.kill()
+        raise
     return results
 
 
@@ -168,6 +178,7 @@ def main() -> int:
     args = parser.parse_args()
     if args.worker is not None:
         return _worker(args.worker)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)   # stop the workers as Ctrl-C does
 
     rng = random.Random(args.seed)
     kinds = args.kinds.split(",") if args.kinds else None
@@ -268,4 +279,8 @@ def _print(report: dict) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:
+        print("fuzz: interrupted", file=sys.stderr)
+        sys.exit(130)
