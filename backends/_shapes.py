@@ -5,6 +5,7 @@ relations between hand poses. No simulator: both backends answer these identical
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -13,15 +14,21 @@ from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.scene import Body, Plane
 
 __all__ = ["boundary", "width_across", "between_fingers", "upright", "in_plane_frame",
-           "plane_area_distance", "backed_off", "lifted"]
+           "plane_area_distance", "backed_off", "lifted", "Top", "flat_top"]
 
 
 def boundary(body: Body, pose: Pose) -> np.ndarray:
-    """World points on the body's outline: box corners, cylinder rims."""
+    """World points on the body's outline: box corners, cylinder rims, a sphere's poles
+    and its equator."""
     if body.shape == "box":
         h = np.asarray(body.size) / 2
         local = np.array([[sx * h[0], sy * h[1], sz * h[2]]
                           for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    elif body.shape == "sphere":
+        r = body.size[0] / 2
+        t = np.linspace(0, 2 * math.pi, 32, endpoint=False)
+        rim = np.stack([r * np.cos(t), r * np.sin(t), np.zeros_like(t)], axis=1)
+        local = np.vstack([rim, [[0.0, 0.0, r], [0.0, 0.0, -r]]])
     else:
         r, hh = body.size[0] / 2, body.size[1] / 2
         t = np.linspace(0, 2 * math.pi, 32, endpoint=False)
@@ -35,6 +42,8 @@ def width_across(body: Body, pose: Pose, axis_world: np.ndarray) -> float:
     a = pose.rotation().T @ axis_world
     if body.shape == "box":
         return float(np.sum(np.abs(a) * np.asarray(body.size)))
+    if body.shape == "sphere":
+        return body.size[0]
     c = min(1.0, abs(float(a[2])))
     return body.size[0] * math.sqrt(1 - c * c) + body.size[1] * c
 
@@ -55,6 +64,9 @@ def between_fingers(body: Body, pose: Pose, hand_pose: Pose) -> bool:
             t0, t1 = sorted(((-h - p[i]) / d[i], (h - p[i]) / d[i]))
             lo, hi = max(lo, t0), min(hi, t1)
         return lo <= hi
+    if body.shape == "sphere":
+        # Distance from the centre to the closing line.
+        return float(np.linalg.norm(p - np.dot(p, d) / np.dot(d, d) * d)) <= body.size[0] / 2
     rad, hh = body.size[0] / 2, body.size[1] / 2
     if abs(d[2]) < 1e-12:
         if abs(p[2]) > hh:
@@ -71,10 +83,12 @@ def between_fingers(body: Body, pose: Pose, hand_pose: Pose) -> bool:
 
 def upright(body: Body, pose: Pose) -> bool:
     """Whether the body at ``pose`` stands on a face: a box on any face, a cylinder on
-    an end or on its side."""
+    an end or on its side; a sphere rests whatever its orientation."""
     r = pose.rotation()
     if body.shape == "box":
         return float(np.max(np.abs(r[2, :]))) > 1 - 1e-4
+    if body.shape == "sphere":
+        return True
     az = abs(float(r[2, 2]))
     return az > 1 - 1e-4 or az < 1e-4
 
@@ -94,6 +108,63 @@ def plane_area_distance(point, plane: Plane, padding: float, z: float) -> float:
     hu, hv = max(0.0, plane.size[0] / 2 - padding), max(0.0, plane.size[1] / 2 - padding)
     nu, nv = min(max(u, -hu), hu), min(max(v, -hv), hv)
     return math.sqrt((u - nu) ** 2 + (v - nv) ** 2 + (point[2] - z) ** 2)
+
+
+@dataclass(frozen=True)
+class Top:
+    """The flat top face of a body: a rectangle (``half`` lengths along the horizontal
+    unit ``axes``) or a disc (``radius``), centred at ``centre`` (x, y) at height ``z``."""
+
+    z: float
+    centre: np.ndarray
+    axes: np.ndarray | None = None
+    half: np.ndarray | None = None
+    radius: float | None = None
+
+    def size_text(self) -> str:
+        if self.radius is not None:
+            return f"{2 * self.radius:.3f} m across"
+        return f"{2 * self.half[0]:.3f} x {2 * self.half[1]:.3f} m"
+
+    def extent(self, xy: np.ndarray) -> tuple[float, float]:
+        """How far world points ``xy`` (n x 2) spread, against how far the top does: along
+        each edge for a rectangle (the larger excess), from their centre for a disc."""
+        d = xy - self.centre
+        if self.radius is not None:
+            mid = (xy.max(axis=0) + xy.min(axis=0)) / 2
+            return float(np.max(np.linalg.norm(xy - mid, axis=1))), self.radius
+        uv = d @ self.axes.T
+        spread = (uv.max(axis=0) - uv.min(axis=0)) / 2
+        k = int(np.argmax(spread - self.half))
+        return float(spread[k]), float(self.half[k])
+
+    def overhang(self, xy: np.ndarray) -> float:
+        """How far the furthest of world points ``xy`` (n x 2) lies outside the top, m
+        (<= 0: all inside)."""
+        d = xy - self.centre
+        if self.radius is not None:
+            return float(np.max(np.linalg.norm(d, axis=1))) - self.radius
+        uv = np.abs(d @ self.axes.T)
+        return float(np.max(uv - self.half))
+
+
+def flat_top(body: Body, pose: Pose) -> Top | str:
+    """The flat top of ``body`` at ``pose``, or why it has none: a sphere's top is a point,
+    a cylinder lying on its side has a line on top, a tilted box an edge."""
+    r = pose.rotation()
+    centre = np.asarray(pose.xyz[:2])
+    if body.shape == "sphere":
+        return "a sphere has no flat top"
+    if body.shape == "cylinder":
+        if abs(float(r[2, 2])) < 1 - 1e-4:
+            return "a cylinder not standing on an end has no flat top"
+        return Top(pose.xyz[2] + body.size[1] / 2, centre, radius=body.size[0] / 2)
+    up = int(np.argmax(np.abs(r[2, :])))
+    if abs(float(r[2, up])) < 1 - 1e-4:
+        return "a tilted box has no flat top"
+    edges = [i for i in range(3) if i != up]
+    return Top(pose.xyz[2] + body.size[up] / 2, centre, axes=r[:2, edges].T,
+               half=np.asarray([body.size[i] / 2 for i in edges]))
 
 
 def backed_off(ref: Pose, hand_pose: Pose, what: str, tol: float) -> Verdict:

@@ -27,12 +27,19 @@ end-effector convention of :mod:`skelcsp.schemas.robot`):
   collides while the object moves with the hand.
 * placeable object pose -- the object rests on the plane's top, upright on a face,
   inside the edges, and touches no other object, obstacle or plane.
+* stackable object pose -- the same on another object's top, which must be flat (a box,
+  a cylinder on an end; not a sphere) and take the whole footprint.
 * placeable hand pose -- the grasp the hand holds puts the object exactly at the
   placement when the hand is at ``H``; IK; nothing collides while carrying.
+* exchangeable object pose -- a held object's pose in the air, within reach of the
+  base's arms, touching nothing (arms tucked).
+* receivable hand pose -- the giving hand (at its IK for its hand pose) holds the object
+  there, and the receiving hand at ``H`` has it between its open fingers; with both arms
+  at their IK solutions nothing collides, the arms with each other included.
 * valid base path -- an SE(2) path, arms tucked, carrying what the robot holds.
 * valid hand path -- a joint-space path at a fixed base between the IK configurations of
   the two hand poses (either may be :data:`TUCK`), carrying what ``world`` says the hand
-  holds.
+  holds; *beside* another hand: that hand's arm held at its IK for a pose, not tucked.
 
 A path verdict that holds carries the path (the planner's waypoints) and the resolution
 it was re-checked at; a hand-pose verdict carries the IK configuration it checked.
@@ -356,26 +363,73 @@ class GeometricBackend:
         if not shapes.upright(body, obj_pose):
             return Verdict.fail(f"{obj} is tilted: it would not rest on a face")
         pts = shapes.boundary(body, obj_pose)
-        gap = float(pts[:, 2].min()) - p.height
-        if gap < -self.options.relation_tolerance:
-            return Verdict.fail(f"{obj} sinks {-gap:.3f} m into {plane}")
-        if gap > self.options.rest_tolerance:
-            return Verdict.fail(f"{obj} does not rest on {plane} (bottom {gap:.3f} m above its top)")
+        rests = self._rests_on(obj, pts, p.height, plane)
+        if not rests:
+            return rests
         u, v = shapes.in_plane_frame(p, pts[:, 0], pts[:, 1])
         over = max(float(np.max(np.abs(u))) - p.size[0] / 2, float(np.max(np.abs(v))) - p.size[1] / 2)
         if over > 0:
             return Verdict.fail(f"{obj} overhangs the edge of {plane} by {over:.3f} m")
+        return self._touches_only(world, obj, obj_pose, plane)
+
+    def stackable_object_pose(self, world: World, *, obj: str, support: str, support_pose: Pose,
+                              obj_pose: Pose) -> Verdict:
+        """``obj`` at ``obj_pose`` rests upright on the flat top of ``support`` (at
+        ``support_pose``), its whole footprint on that top, and touches no other object,
+        obstacle or plane (robots and held objects are not considered, as for a plane)."""
+        body, under = self._body(obj), self._body(support)
+        if obj == support:
+            return Verdict.fail(f"{obj} cannot rest on itself")
+        top = shapes.flat_top(under, support_pose)
+        if isinstance(top, str):
+            return Verdict.fail(f"{obj} cannot rest on {support}: {top}")
+        if not shapes.upright(body, obj_pose):
+            return Verdict.fail(f"{obj} is tilted: it would not rest on a face")
+        pts = shapes.boundary(body, obj_pose)
+        bottom = pts[np.abs(pts[:, 2] - pts[:, 2].min()) < 1e-4, :2]
+        spread, room = top.extent(bottom)
+        if spread > room + 1e-9:
+            return Verdict.fail(f"the top of {support} ({top.size_text()}) is too small for {obj} "
+                                f"({2 * spread:.3f} m wide where the top has {2 * room:.3f} m)")
+        over = top.overhang(bottom)
+        if over > 1e-9:
+            return Verdict.fail(f"{obj} overhangs the top of {support} by {over:.3f} m")
+        rests = self._rests_on(obj, pts, top.z, support)
+        if not rests:
+            return rests
+        return self._touches_only(world, obj, obj_pose, support, {support: support_pose})
+
+    def _rests_on(self, obj: str, pts: np.ndarray, top: float, what: str) -> Verdict:
+        """The lowest of ``obj``'s outline points ``pts`` lies on height ``top`` (of
+        ``what``), neither sunk into it nor floating above the rest tolerance."""
+        gap = float(pts[:, 2].min()) - top
+        if gap < -self.options.relation_tolerance:
+            return Verdict.fail(f"{obj} sinks {-gap:.3f} m into {what}")
+        if gap > self.options.rest_tolerance:
+            return Verdict.fail(f"{obj} does not rest on {what} (bottom {gap:.3f} m above its top)")
+        return Verdict.ok()
+
+    def _touches_only(self, world: World, obj: str, obj_pose: Pose, support: str,
+                      objects: dict[str, Pose] | None = None) -> Verdict:
+        """``obj`` at ``obj_pose``, every other object where ``world`` (then ``objects``)
+        puts it, touches nothing but ``support``; robots are not considered."""
         others = {name: world.object_pose(name) for name in self.scene.objects if name != obj}
+        others.update(objects or {})
         others[obj] = obj_pose
         for name, pose in others.items():
             self._staging.object(name, pose)
-        pairs = [pr for pr in self.sim.collisions([obj], ignore=frozenset({frozenset({obj, plane})}))
+        pairs = [pr for pr in self.sim.collisions([obj], ignore=frozenset({frozenset({obj, support})}))
                  if not any(n.startswith(self._robot_prefixes) for n in pr)]
-        if pairs:
-            other = [n for n in pairs[0] if n != obj][0]
-            more = f" (+{len(pairs) - 1} more)" if len(pairs) > 1 else ""
-            return Verdict.fail(f"{obj} collides with {other}{more}")
-        return Verdict.ok()
+        return self._object_clear(obj, pairs)
+
+    @staticmethod
+    def _object_clear(obj: str, pairs: list[tuple[str, str]]) -> Verdict:
+        """Holds when ``pairs`` (the collisions of ``obj``) is empty, else names the first."""
+        if not pairs:
+            return Verdict.ok()
+        other = [n for n in pairs[0] if n != obj][0]
+        more = f" (+{len(pairs) - 1} more)" if len(pairs) > 1 else ""
+        return Verdict.fail(f"{obj} collides with {other}{more}")
 
     def placeable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                             base: Pose, hand_pose: Pose) -> Verdict:
@@ -416,6 +470,51 @@ class GeometricBackend:
             return rel
         held = [h for h in world.held if h.obj != obj]
         return self._reach_clear(world, robot, hand, base, hand_pose, objects={obj: obj_pose}, held=held)
+
+    def exchangeable_object_pose(self, world: World, *, robot: str, obj: str, base: Pose,
+                                 obj_pose: Pose) -> Verdict:
+        """``obj``'s centre at ``obj_pose`` lies within ``reach_radius`` of the arm mount at
+        ``base``, and ``obj`` there touches nothing (every arm tucked, nothing held)."""
+        self._body(obj)
+        desc = self.robots[robot]
+        dist = float(np.linalg.norm(np.asarray(obj_pose.xyz) - mount_point(desc, base)))
+        if dist > desc.reach_radius:
+            return Verdict.fail(f"{obj} not within reach ({dist:.2f} m > {desc.reach_radius:.2f} m)")
+        self.stage(world, robot, base, objects={obj: obj_pose}, held=[h for h in world.held if h.obj != obj])
+        return self._object_clear(obj, self.sim.collisions([obj]))
+
+    def receivable_hand_pose(self, world: World, *, robot: str, hand: str, giver: str, obj: str,
+                             obj_pose: Pose, base: Pose, give: Pose, hand_pose: Pose) -> Verdict:
+        """``giver`` holds ``obj`` by the grasp in ``world``, its hand at ``give`` putting
+        the object at ``obj_pose``; ``obj`` fits ``hand``'s open fingers and lies between
+        them at ``hand_pose``; IK reaches both hand poses from ``base``, and with both arms
+        there nothing collides (the two arms included; only the giver's fingers touch
+        ``obj``)."""
+        body = self._body(obj)
+        if hand == giver:
+            return Verdict.fail(f"{hand} cannot take {obj} from itself")
+        h, bad = self._held(world, giver, obj)
+        if bad is not None:
+            return bad
+        off, ang = (give * h.grasp.inverse()).distance(obj_pose)
+        tol = self.options.relation_tolerance
+        if off > tol or ang > tol:
+            return Verdict.fail(f"{giver}'s grasp puts {obj} {off:.3f} m / {math.degrees(ang):.1f}° "
+                                f"away from the exchange pose at its hand pose")
+        opening = self.robots[robot].hands[hand].opening
+        width = shapes.width_across(body, obj_pose, hand_pose.rotation()[:, 1])
+        if width > opening + 1e-9:
+            return Verdict.fail(f"{obj} is {width:.3f} m wide across {hand}'s fingers > opening {opening:.3f} m")
+        if not shapes.between_fingers(body, obj_pose, hand_pose):
+            return Verdict.fail(f"{obj} is not between {hand}'s fingers at the hand pose")
+        arms = {}
+        for which, pose in ((giver, give), (hand, hand_pose)):
+            q = self._ik.solve(robot, which, base, pose)
+            if q is None:
+                return Verdict.fail(f"no IK solution for {which} ({self.options.ik_restarts} restarts)")
+            arms[which] = q
+        attached = self.stage(world, robot, base, arms)
+        return self._clear(robot, attached)
 
     # -- path constraints -----------------------------------------------------------------
     def _validity(self, robot: str, place, attached, ends_ok, moving_self: bool = True):
@@ -477,6 +576,23 @@ class GeometricBackend:
         """A collision-free joint-space path of ``hand``'s arm at ``base`` between the IK
         configurations of ``start`` and ``goal`` (either may be :data:`TUCK`), carrying
         what ``world`` says the hand holds (OMPL RRT-Connect, dense re-check)."""
+        return self._hand_path(world, robot, hand, base, start, goal, {})
+
+    def valid_hand_path_beside(self, world: World, *, robot: str, other: str, other_pose: Pose,
+                               hand: str, base: Pose, start: Pose | str, goal: Pose | str) -> Verdict:
+        """:meth:`valid_hand_path` with the ``other`` hand's arm at its IK configuration
+        for ``other_pose`` (what it holds with it) instead of tucked."""
+        if other == hand:
+            return Verdict.fail(f"{hand} cannot stay put while it moves")
+        q = self.arm_ik(robot, other, base, other_pose)
+        if q is None:
+            return Verdict.fail(f"no IK solution for {other} ({self.options.ik_restarts} restarts)")
+        return self._hand_path(world, robot, hand, base, start, goal, {other: q})
+
+    def _hand_path(self, world: World, robot: str, hand: str, base: Pose, start: Pose | str,
+                   goal: Pose | str, fixed: dict[str, Config]) -> Verdict:
+        """The path of ``hand``'s arm, the arms of ``fixed`` (hand -> configuration) held
+        there and every other arm tucked."""
         opt = self.options
         configs = []
         for label, pose in (("start", start), ("goal", goal)):
@@ -493,7 +609,7 @@ class GeometricBackend:
         ends = []
         attached = []
         for label, q in zip(("start", "goal"), configs):
-            attached = self.stage(world, robot, base, {hand: q})
+            attached = self.stage(world, robot, base, {**fixed, hand: q})
             v = self._clear(robot, attached, f"{label} configuration: ")
             if not v:
                 return v

@@ -218,6 +218,26 @@ class Backend(Protocol):
         """``hand_pose`` is ``place`` backed off along the approach axis, reachable by IK
         collision-free at ``base`` with ``obj`` left at ``obj_pose``."""
 
+    def stackable_object_pose(self, world: World, *, obj: str, support: str, support_pose: Pose,
+                              obj_pose: Pose) -> Verdict:
+        """``obj`` at ``obj_pose`` rests on the top of the movable object ``support`` (at
+        ``support_pose``): that top is flat (a box, a cylinder on an end) and takes the
+        whole of ``obj``'s footprint, and ``obj`` touches nothing but ``support``. A
+        false verdict says which: a top not flat, too small, an overhang, a collision."""
+
+    def exchangeable_object_pose(self, world: World, *, robot: str, obj: str, base: Pose,
+                                 obj_pose: Pose) -> Verdict:
+        """With the base at ``base``, ``obj`` at ``obj_pose`` (in the air, where one hand
+        hands it to another) lies within the arms' reach radius and touches nothing, the
+        robot with its arms tucked included."""
+
+    def receivable_hand_pose(self, world: World, *, robot: str, hand: str, giver: str, obj: str,
+                             obj_pose: Pose, base: Pose, give: Pose, hand_pose: Pose) -> Verdict:
+        """While ``giver`` holds ``obj`` at ``obj_pose`` with the grasp in ``world`` (its
+        hand at ``give``), ``hand`` at ``hand_pose`` can take it: ``obj`` fits between its
+        open fingers; IK exists at ``base`` for both arms at once, and nothing collides,
+        the two arms with each other included."""
+
     # -- path constraints ---------------------------------------------------------
     def valid_base_path(self, world: World, *, robot: str, start: Pose, goal: Pose) -> Verdict:
         """A collision-free SE(2) path of the base (arm tucked, carrying what the
@@ -230,3 +250,8 @@ class Backend(Protocol):
         solutions of ``start`` and ``goal`` (either may be :data:`TUCK`), carrying
         what ``world`` says the hand holds; when it holds, ``path`` lists the arm's
         joint values from the start configuration to the goal's."""
+
+    def valid_hand_path_beside(self, world: World, *, robot: str, other: str, other_pose: Pose,
+                               hand: str, base: Pose, start: Pose | str, goal: Pose | str) -> Verdict:
+        """As :meth:`valid_hand_path`, while the robot's ``other`` hand stays at
+        ``other_pose`` (its IK solution at ``base``) with what it holds, instead of tucked."""

@@ -107,7 +107,7 @@ class _Solid:
 def _body_solid(scene: Scene, group: str, name: str, body: Body) -> _Solid:
     x, y, z = scene.body_center(name)
     hx, hy = body.half_extent_xy()
-    fp = _Footprint((x, y), radius=hx) if body.shape == "cylinder" else _Footprint((x, y), (hx, hy), body.yaw)
+    fp = _Footprint((x, y), radius=hx) if body.shape != "box" else _Footprint((x, y), (hx, hy), body.yaw)
     key = "xyz" if body.xyz is not None else "xy"
     return _Solid(name, group[:-1], fp, z - body.height / 2, z + body.height / 2, (group, name, key))
 

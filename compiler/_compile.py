@@ -17,7 +17,7 @@ from skelcsp.schemas import deadline
 from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas.geometry import Pose
 from skelcsp.compiler._sampling import GRASP_SAMPLERS, PoseCandidate, sample
-from skelcsp.schemas.domain import POSE_TYPES, Atom
+from skelcsp.schemas.domain import POSE_TYPES, Atom, matching
 from skelcsp.schemas.load import LoadedDomain
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
@@ -216,7 +216,8 @@ class _Builder:
             self.constraints.append(self._constraint(i, step, pre.atom, binding, world_state))
         for eff in schema.effect_atoms:
             if eff.negated:
-                self.state.discard(Atom(eff.predicate, eff.ground(binding).args))
+                # A name the action does not bind matches any value: every such fact goes.
+                self.state.difference_update(matching(self.state, eff, binding))
         for eff in schema.effect_atoms:
             if not eff.negated:
                 self.state.add(Atom(eff.predicate, eff.ground(binding).args))
@@ -247,13 +248,11 @@ class _Builder:
     def _match_state(self, step, field, schema, binding) -> bool:
         """Bind extra variables by matching state preconditions; report any that fail."""
         ok = True
-        for index, pre in enumerate(schema.preconditions):
-            atom = pre.atom
-            if self.catalogue[atom.predicate].kind != "state":
-                continue
+        state_pres = [(index, pre.atom) for index, pre in enumerate(schema.preconditions)
+                      if self.catalogue[pre.atom.predicate].kind == "state"]
+        for index, atom in [(i, a) for i, a in state_pres if not a.negated]:
             pattern = [binding.get(a) for a in atom.args]
-            matches = [s for s in sorted(self.state, key=str) if s.predicate == atom.predicate
-                       and all(p is None or p == v for p, v in zip(pattern, s.args))]
+            matches = matching(self.state, atom, binding)
             if not matches:
                 shown = atom.ground({k: v for k, v in binding.items() if v})
                 related = sorted(str(s) for s in self.state if s.predicate == atom.predicate)
@@ -274,6 +273,17 @@ class _Builder:
                 continue
             for a, v in zip(atom.args, matches[0].args):
                 binding.setdefault(a, v)
+        # A negated precondition holds when no fact matches it, once the others have bound
+        # what they bind.
+        for index, atom in [(i, a) for i, a in state_pres if a.negated] if ok else ():
+            found = matching(self.state, atom, binding)
+            if found:
+                shown = atom.ground({k: v for k, v in binding.items() if v})
+                where = self._in_domain(_schema_name(self.loaded, step.action), "preconditions", index)
+                self.problems.append(step.problem(
+                    field, f"precondition {shown} of {step.action} does not hold here: {found[0]} holds",
+                    f"an earlier step must end {found[0]} first; the precondition is at {where}"))
+                ok = False
         return ok
 
     def _constraint(self, i, step, atom: Atom, binding, world_state) -> ConstraintSpec:
@@ -313,7 +323,7 @@ class _Builder:
                 plane_name = around
                 plane = self.scene.planes[around]
             obj = self._task_arg(c, "object")
-            grasp = opening = None
+            grasp = opening = support = None
             if samples.sampler in GRASP_SAMPLERS:
                 if obj is None:
                     self.problems.append(self._unsupported(c, f"the {samples.sampler} sampler needs an object argument"))
@@ -326,14 +336,21 @@ class _Builder:
                 if anchor_pose is None and samples.sampler == "placement":
                     anchor_pose = self._initial_object_pose(obj)
             target = obj if samples.sampler == "base_reach" else plane_name or (obj or "")
-            if samples.sampler in ("base_reach", "base_place") and anchor is not None and anchor not in self.constants:
-                self.problems.append(self._unsupported(c, f"base poses are sampled around a fixed object; {anchor} is itself a variable"))
-                refused.add(var.name)
-                continue
-            var.domain = sample(samples.sampler, self.scene.sampling, anchor=None if samples.sampler.startswith("base") else anchor,
+            if samples.sampler == "stack":
+                below = self._task_args(c, "object")[1:]
+                if not below:
+                    self.problems.append(self._unsupported(c, "the stack sampler needs the object below as a second object argument"))
+                    refused.add(var.name)
+                    continue
+                target, support = below[0], self.scene.objects[below[0]]
+            # A base ring around a fixed object is absolute; around an object pose that is
+            # itself a variable (an object stacked earlier) it is relative to that pose.
+            ring_anchor = anchor if anchor is not None and anchor not in self.constants else None
+            var.domain = sample(samples.sampler, self.scene.sampling,
+                                anchor=ring_anchor if samples.sampler.startswith("base") else anchor,
                                 anchor_pose=anchor_pose if samples.sampler != "base_place" else None,
                                 plane=plane, plane_name=plane_name, body=body, target=target,
-                                grasp=grasp, opening=opening)
+                                grasp=grasp, opening=opening, support=support)
         for var in self.variables.values():
             if var.defined_by is None:
                 users = sorted({c.predicate for c in self.constraints if var.name in [v for k, v in c.args.values() if k == "ref"]})
@@ -367,8 +384,12 @@ class _Builder:
 
     def _task_arg(self, c: ConstraintSpec, type_: str) -> str | None:
         """The first task argument of type ``type_`` (robot, hand, object, plane) of ``c``."""
+        return next(iter(self._task_args(c, type_)), None)
+
+    def _task_args(self, c: ConstraintSpec, type_: str) -> list[str]:
+        """The task arguments of type ``type_`` of ``c``, in the catalogue's order."""
         types = self.catalogue[c.predicate].args
-        return next((v for k, (t, v) in c.args.items() if t == "task" and types[k] == type_), None)
+        return [v for k, (t, v) in c.args.items() if t == "task" and types[k] == type_]
 
     def _opening(self, c: ConstraintSpec) -> float | None:
         """The opening of the hand a grasp-derived pose is sampled for (None: no hand argument)."""

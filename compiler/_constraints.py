@@ -26,7 +26,11 @@ def resolve(ref: str, assignment: dict, model: CSPModel):
     cand = assignment[ref]
     if cand.anchor is None:
         return cand.rel
-    return resolve(cand.anchor, assignment, model) * cand.rel
+    anchor = resolve(cand.anchor, assignment, model)
+    if cand.type == "base_pose":
+        # A base pose sampled around an object stands on the floor under it, turned with it.
+        anchor = Pose.from_xy_yaw(anchor.xyz[0], anchor.xyz[1], anchor.yaw)
+    return anchor * cand.rel
 
 
 class PredicateConstraint(Constraint):

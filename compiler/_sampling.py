@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from skelcsp.schemas.geometry import Pose, resting_height, wrap_angle
-from skelcsp.schemas.scene import BackOff, Body, Grasp, Grid, Lift, Plane, Ring
+from skelcsp.schemas.scene import BackOff, Body, Grasp, Grid, Handover, Lift, Plane, Ring
 
 __all__ = ["PoseCandidate", "GRASP_SAMPLERS", "sample", "grasps", "backed_off", "lifted", "base_ring",
-           "placement_grid"]
+           "placement_grid", "stack_grid", "exchange_poses"]
 
 
 @dataclass(frozen=True)
@@ -46,15 +46,18 @@ def _deg(a: float) -> str:
     return f"{math.degrees(a):.0f}°"
 
 
-def base_ring(settings: Ring, center_xy: tuple[float, float], target: str) -> list[PoseCandidate]:
-    """Equation 1: base poses at distance d and angle theta around a target, facing it."""
+def base_ring(settings: Ring, center_xy: tuple[float, float], target: str,
+              anchor: str | None = None) -> list[PoseCandidate]:
+    """Equation 1: base poses at distance d and angle theta around a target, facing it.
+    With ``anchor`` (an object pose that is itself a variable) the ring lies around the
+    origin of the anchor's floor frame: on the floor under the object, turned with it."""
     out = []
     for d in settings.distances:
         for theta in _angles(settings.angles):
             x = center_xy[0] + d * math.cos(theta)
             y = center_xy[1] + d * math.sin(theta)
             out.append(PoseCandidate("base_pose", Pose.from_xy_yaw(x, y, wrap_angle(theta + math.pi)),
-                                     None, f"ring of {target} d={d:.2f} θ={_deg(theta)}"))
+                                     anchor, f"ring of {target} d={d:.2f} θ={_deg(theta)}"))
     return out
 
 
@@ -174,6 +177,41 @@ def placement_grid(settings: Grid, plane: Plane, plane_name: str, body: Body, ya
     return out
 
 
+def stack_grid(settings: Grid, support: Body, support_name: str, body: Body, anchor: str) -> list[PoseCandidate]:
+    """Object poses on the top of another object, in its frame (anchored on its pose): a
+    rows x columns grid of centres over where the whole footprint of ``body`` stays
+    ``padding`` inside the top. A top too small for the footprint gives its centre alone,
+    for the check to refuse with the reason."""
+    sx, sy = support.half_extent_xy()
+    bx, by = body.half_extent_xy()
+    hx, hy = max(0.0, sx - bx - settings.padding), max(0.0, sy - by - settings.padding)
+
+    def steps(n, half):
+        return [0.0] if n == 1 or half == 0.0 else [-half + 2 * half * i / (n - 1) for i in range(n)]
+
+    z = resting_height(support.height / 2, body.height)
+    out = []
+    for i, u in enumerate(steps(settings.rows, hx)):
+        for j, v in enumerate(steps(settings.columns, hy)):
+            note = f"on {support_name}" + (f" ({i},{j})" if (settings.rows, settings.columns) != (1, 1) else "")
+            out.append(PoseCandidate("object_pose", Pose((u, v, z)), anchor, note))
+    return out
+
+
+def exchange_poses(settings: Handover, anchor: str) -> list[PoseCandidate]:
+    """Object poses for a hand-over, in the frame of the base pose ``anchor``: ahead of
+    it, sideways, at heights above the floor, turned about the vertical."""
+    out = []
+    for d in settings.distances:
+        for off in settings.offsets:
+            for h in settings.heights:
+                for k in range(settings.turns):
+                    yaw = 2 * math.pi * k / settings.turns
+                    out.append(PoseCandidate("object_pose", Pose.from_xy_yaw(d, off, wrap_angle(yaw), z=h), anchor,
+                                             f"exchange d={d:.2f} y={off:+.2f} h={h:.2f} yaw={_deg(yaw)}"))
+    return out
+
+
 #: The samplers whose candidates derive from the grasps of the object: the place pose
 #: puts the object down with the grasp held, so it is a grasp candidate around the placement.
 GRASP_SAMPLERS = ("grasp", "pregrasp", "postgrasp", "place", "lower", "retract")
@@ -181,12 +219,21 @@ GRASP_SAMPLERS = ("grasp", "pregrasp", "postgrasp", "place", "lower", "retract")
 
 def sample(sampler: str, sampling, *, anchor: str | None, anchor_pose: Pose | None,
            plane: Plane | None = None, plane_name: str = "", body: Body | None = None,
-           target: str = "", grasp: Grasp | None = None, opening: float | None = None) -> list[PoseCandidate]:
+           target: str = "", grasp: Grasp | None = None, opening: float | None = None,
+           support: Body | None = None) -> list[PoseCandidate]:
     """The domain a sampler generates, from the scene's (preset-resolved) settings;
-    ``grasp`` and ``opening`` (the hand's) for the samplers of :data:`GRASP_SAMPLERS`."""
+    ``grasp`` and ``opening`` (the hand's) for the samplers of :data:`GRASP_SAMPLERS`,
+    ``support`` (the object below, named ``target``) for ``stack``. A base ring with an
+    ``anchor`` is sampled relative to it (:func:`base_ring`)."""
     if sampler in ("base_reach", "base_place"):
+        if anchor is not None:
+            return base_ring(sampling.resolved(sampler), (0.0, 0.0), target, anchor)
         center = (anchor_pose.xyz[0], anchor_pose.xyz[1]) if anchor_pose is not None else plane.center
         return base_ring(sampling.resolved(sampler), center, target)
+    if sampler == "stack":
+        return stack_grid(sampling.resolved(sampler), support, target, body, anchor)
+    if sampler == "handover":
+        return exchange_poses(sampling.resolved(sampler), anchor)
     if sampler in GRASP_SAMPLERS:
         held = grasps(grasp, body, opening, anchor)
         if sampler in ("pregrasp", "retract"):

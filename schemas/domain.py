@@ -15,7 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from skelcsp.schemas.errors import shown
 
-__all__ = ["Atom", "parse_atom", "Catalogue", "PredicateSpec", "Sampler", "Domain",
+__all__ = ["Atom", "parse_atom", "matching", "Catalogue", "PredicateSpec", "Sampler", "Domain",
            "ActionSchema", "Precondition", "TASK_TYPES", "POSE_TYPES"]
 
 TASK_TYPES = ("robot", "hand", "object", "plane")
@@ -30,7 +30,7 @@ class _Strict(BaseModel):
 # -- atoms ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Atom:
-    """``predicate(arg, ...)``, possibly negated (in effects and ``during``)."""
+    """``predicate(arg, ...)``, possibly negated (in preconditions, effects and ``during``)."""
 
     predicate: str
     args: tuple[str, ...]
@@ -41,6 +41,19 @@ class Atom:
 
     def ground(self, binding: dict[str, str]) -> "Atom":
         return Atom(self.predicate, tuple(binding.get(a, a) for a in self.args), self.negated)
+
+
+def matching(state, atom: Atom, binding: dict[str, str]) -> list[Atom]:
+    """The facts of ``state`` that ``atom`` matches under ``binding``, sorted: the same
+    predicate and arity, each name ``binding`` binds equal to its value, every other name
+    matching any value.
+
+    >>> state = {Atom("stackedOn", ("b2", "b1")), Atom("stackedOn", ("b3", "b2"))}
+    >>> [str(f) for f in matching(state, parse_atom("stackedOn(above, obj)"), {"obj": "b1"})]
+    ['stackedOn(b2, b1)']
+    """
+    return sorted((f for f in state if f.predicate == atom.predicate and len(f.args) == len(atom.args)
+                   and all(a not in binding or binding[a] == v for a, v in zip(atom.args, f.args))), key=str)
 
 
 # Arguments as one greedy group, stripped after the match: a lazy group between
@@ -69,7 +82,7 @@ def parse_atom(text: str) -> Atom:
 class Sampler(_Strict):
     arg: str = Field(description="The argument whose domain this predicate generates")
     sampler: Literal["base_reach", "base_place", "grasp", "pregrasp", "postgrasp",
-                     "placement", "place", "lower", "retract"]
+                     "placement", "place", "lower", "retract", "stack", "handover"]
     around: str = Field(description="The argument the candidates are anchored on")
 
 

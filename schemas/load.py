@@ -128,13 +128,17 @@ def _check_domain(loaded: LoadedDomain) -> list[Diagnostic]:
             atom = pre.atom
             use(atom, ploc, ("state", "pose", "path"))
             pre_atoms.append((atom, ploc))
+            if atom.negated and preds.get(atom.predicate) is not None and preds[atom.predicate].kind != "state":
+                problems.append(located.problem(ploc, f"only a state precondition can be negated; "
+                                                f"{atom.predicate} is a {preds[atom.predicate].kind} predicate"))
             for j, d in enumerate(pre.during_atoms):
                 use(d, ploc + ("during", j), ("state",))
             if atom.predicate in preds and preds[atom.predicate].kind == "state" and pre.during:
                 problems.append(located.problem(ploc + ("during",), "a state precondition takes no `during`"))
         # Extra variables are bound by state preconditions; geometric ones must use bound names.
+        # A negated state precondition binds nothing: its unbound names match any value.
         for atom, ploc in pre_atoms:
-            if preds.get(atom.predicate) is not None and preds[atom.predicate].kind == "state":
+            if preds.get(atom.predicate) is not None and preds[atom.predicate].kind == "state" and not atom.negated:
                 state_bound.update(atom.args)
         for atom, ploc in pre_atoms:
             spec = preds.get(atom.predicate)
@@ -157,7 +161,8 @@ def _check_domain(loaded: LoadedDomain) -> list[Diagnostic]:
             atom = parse_atom(text)
             use(atom, eloc, ("state",))
             for arg in atom.args:
-                if arg not in state_bound:
+                # A deleted fact's unbound names match any value (`not stackedOn(obj, below)`).
+                if arg not in state_bound and not atom.negated:
                     problems.append(located.problem(eloc, f"{arg!r} is not bound in this action",
                                                     did_you_mean(arg, state_bound)))
     return problems

@@ -24,7 +24,7 @@ from skelcsp.schemas.limits import (MAX_BODIES, MAX_CANDIDATES, MAX_GRID, MAX_HA
                                     WORLD_HALF_WIDTH, WORLD_HEIGHT)
 
 __all__ = ["Scene", "RobotInScene", "HandInScene", "Plane", "Body", "Sampling", "Grasp", "Ring", "BackOff",
-           "Lift", "Grid", "SAMPLING_PRESETS"]
+           "Lift", "Grid", "Handover", "SAMPLING_PRESETS"]
 
 
 class _Strict(BaseModel):
@@ -142,11 +142,25 @@ class Lift(_Strict):
 
 
 class Grid(_Strict):
-    """Object placements on a padded plane (equation 4): rows x columns."""
+    """Object placements on a padded plane (equation 4): rows x columns. On another
+    object's top (``stack``), the grid spans where the object's whole footprint stays
+    ``padding`` inside that top; a top too small for it gives the centre alone, which
+    the check then refuses with the reason."""
 
     rows: int = Field(ge=1, le=MAX_GRID)
     columns: int = Field(ge=1, le=MAX_GRID)
     padding: float = Field(0.1, ge=0, le=WORLD_HALF_WIDTH)
+
+
+class Handover(_Strict):
+    """Where one hand hands an object to another: object poses in the frame of the base
+    (x forward, y left, on the floor), ``distances`` ahead x ``offsets`` sideways x
+    ``heights`` above the floor x ``turns`` yaws of the object spread over a full turn."""
+
+    distances: tuple[float, ...] = Field(min_length=1)
+    offsets: tuple[float, ...] = Field((0.0,), min_length=1)
+    heights: tuple[float, ...] = Field(min_length=1)
+    turns: int = Field(4, ge=1)
 
 
 class Sampling(_Strict):
@@ -162,6 +176,8 @@ class Sampling(_Strict):
     placement: Grid | None = None
     lower: Lift | None = None
     retract: BackOff | None = None
+    stack: Grid | None = None
+    handover: Handover | None = None
     place: _gone("`place` is gone: put-down hand poses are the grasp candidates of the "
                  "object held, so they follow its `grasp` settings (sampling.grasp, or "
                  "objects.<name>.grasp)") = None
@@ -199,7 +215,8 @@ def _merged(base: BaseModel, own: BaseModel | None) -> BaseModel:
     return base.model_copy(update={k: getattr(own, k) for k in own.model_fields_set})
 
 
-def _preset(n_angles: int, n_rows: int, heights: tuple[float, ...], depths: tuple[float, ...]) -> dict:
+def _preset(n_angles: int, n_rows: int, heights: tuple[float, ...], depths: tuple[float, ...],
+            exchange_heights: tuple[float, ...]) -> dict:
     return {
         "base_reach": Ring(distances=(0.60, 0.75), angles=n_angles),
         "base_place": Ring(distances=(0.60, 0.75), angles=n_angles),
@@ -209,19 +226,25 @@ def _preset(n_angles: int, n_rows: int, heights: tuple[float, ...], depths: tupl
         "placement": Grid(rows=n_rows, columns=5, padding=0.1),
         "lower": Lift(heights=(0.05, 0.10, 0.15)),
         "retract": BackOff(distances=(0.05, 0.10, 0.15)),
+        "stack": Grid(rows=1, columns=1, padding=0.0),
+        "handover": Handover(distances=(0.45, 0.55), offsets=(0.0,), heights=exchange_heights, turns=4),
     }
 
 
 #: Table 10: D1 gives Breach 16, Hgrasp 8, Hpre 24, Hpost 24, Oplace 10, Bplace 16,
 #: Hplace 8, Hlow 24, Hret 24 (a box's 4 side faces x 2 rolls, or a cylinder's 4 angles
-#: x 2 rolls, make the 8 grasps); D2 doubles every row (two grasp heights).
-SAMPLING_PRESETS = {"D1": _preset(8, 2, (0.0,), (0.02,)), "D2": _preset(16, 4, (0.0, 0.02), (0.02, 0.03))}
+#: x 2 rolls, make the 8 grasps); D2 doubles every row (two grasp heights). Beyond the
+#: paper: an object stacked on another is centred on its top; a hand-over happens at 8
+#: object poses ahead of the base (16 in D2).
+SAMPLING_PRESETS = {"D1": _preset(8, 2, (0.0,), (0.02,), (1.0,)),
+                    "D2": _preset(16, 4, (0.0, 0.02), (0.02, 0.03), (0.95, 1.05))}
 
 
 class Body(_Strict):
-    """A box (size x, y, z) or a cylinder (size diameter, height)."""
+    """A box (size x, y, z), a cylinder standing on an end (size diameter, height) or a
+    sphere (size diameter)."""
 
-    shape: Literal["box", "cylinder"] = "box"
+    shape: Literal["box", "cylinder", "sphere"] = "box"
     size: tuple[Length, ...] = Field(max_length=3)
     on: Name | None = Field(None, description="Plane this body stands on (then give xy)")
     xy: tuple[Coordinate, Coordinate] | None = None
@@ -235,10 +258,11 @@ class Body(_Strict):
 
     @model_validator(mode="after")
     def _shape_and_place(self) -> "Body":
-        want = 3 if self.shape == "box" else 2
+        want, names = {"box": (3, "x, y, z"), "cylinder": (2, "diameter, height"),
+                       "sphere": (1, "the diameter")}[self.shape]
         if len(self.size) != want:
-            raise ValueError(f"a {self.shape} takes {want} sizes "
-                             f"({'x, y, z' if want == 3 else 'diameter, height'}), got {len(self.size)}")
+            raise ValueError(f"a {self.shape} takes {want} size{'s' if want > 1 else ''} "
+                             f"({names}), got {len(self.size)}")
         if (self.on is None) == (self.xyz is None):
             raise ValueError("give either `on: <plane>` with `xy`, or `xyz`")
         if self.on is not None and self.xy is None:
@@ -247,7 +271,9 @@ class Body(_Strict):
 
     @property
     def height(self) -> float:
-        return self.size[2] if self.shape == "box" else self.size[1]
+        if self.shape == "box":
+            return self.size[2]
+        return self.size[1] if self.shape == "cylinder" else self.size[0]
 
     def half_extent_xy(self) -> tuple[float, float]:
         if self.shape == "box":

@@ -4,7 +4,7 @@ Every body of the scene is a DART skeleton that exists only for kinematics and c
 checking: no :class:`dartpy.simulation.World` is stepped, so there is none at all.
 
 * Planes are one skeleton each: a box top and four box legs, all collision shapes.
-* Objects and obstacles are one box or cylinder each; a movable object is moved through
+* Objects and obstacles are one box, cylinder or sphere each; a movable object is moved through
   its root joint's transform.
 * A robot is one skeleton: a body ``"base"`` whose frame lies on the floor and carries the
   description's collision box (none when ``base.urdf_is_base``: the URDF's own base links
@@ -17,7 +17,7 @@ checking: no :class:`dartpy.simulation.World` is stepped, so there is none at al
 Collision checking uses DART's FCL detector (the Bullet detector inside DART is about 60x
 slower, see docs/backends.md). FCL treats meshes as triangle soups: they are *hollow*, unlike
 PyBullet's convex hulls, so a body entirely inside a link mesh does not collide with it.
-Boxes and cylinders are FCL primitives and solid.
+Boxes, cylinders and spheres are FCL primitives and solid.
 
 Clearance margins are exact distance queries; inflated shapes only find the candidates:
 each shape has a box proxy (its bounding box grown by half the margin), the proxies that
@@ -305,6 +305,8 @@ class DartSimulator(Simulator):
         skeleton, node = self._fixed_skeleton(name, _xyz_yaw(x, y, z, body.yaw))
         if body.shape == "box":
             shape = dart.dynamics.BoxShape(np.array(body.size, float))
+        elif body.shape == "sphere":
+            shape = dart.dynamics.SphereShape(body.size[0] / 2)
         else:
             shape = dart.dynamics.CylinderShape(body.size[0] / 2, body.size[1])
         self._add_shape(name, node, shape, np.eye(4))

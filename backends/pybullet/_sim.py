@@ -192,6 +192,8 @@ class PyBulletSimulator(Simulator):
         if body.shape == "box":
             col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[s / 2 for s in body.size],
                                           physicsClientId=cid)
+        elif body.shape == "sphere":
+            col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=body.size[0] / 2, physicsClientId=cid)
         else:
             col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=body.size[0] / 2,
                                           height=body.size[1], physicsClientId=cid)

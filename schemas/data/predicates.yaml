@@ -39,6 +39,10 @@ predicates:
     kind: state
     args: {robot: robot, hand: hand}
     description: The hand belongs to the robot (static, from the scene).
+  stackedOn:
+    kind: state
+    args: {obj: object, support: object}
+    description: The object rests on the support object's top (a stacking action put it there).
 
   # -- pose constraints ---------------------------------------------------------------
   reachableBasePose:
@@ -84,6 +88,14 @@ predicates:
     samples: {arg: obj_pose, sampler: placement, around: plane}
     world: [objects]
     description: The object at the pose rests on the plane and collides with nothing.
+  stackableObjectPose:
+    kind: pose
+    cost: cheap
+    args: {obj: object, support: object, support_pose: object_pose, obj_pose: object_pose}
+    hook: stackable_object_pose
+    samples: {arg: obj_pose, sampler: stack, around: support_pose}
+    world: [objects]
+    description: The object at the pose rests on the support's flat top, inside its edges, and collides with nothing else.
   placeableHandPose:
     kind: pose
     cost: expensive
@@ -106,6 +118,29 @@ predicates:
     samples: {arg: hand_pose, sampler: retract, around: obj_pose}
     description: The hand pose is a little farther out than the place pose; IK exists at the base.
 
+  exchangeableObjectPose:
+    kind: pose
+    cost: cheap
+    args: {robot: robot, obj: object, base: base_pose, obj_pose: object_pose}
+    hook: exchangeable_object_pose
+    samples: {arg: obj_pose, sampler: handover, around: base}
+    world: [objects]
+    description: The object at the pose, in the air before the base, is within the arms' reach and touches nothing.
+  givingHandPose:
+    kind: pose
+    cost: expensive
+    args: {robot: robot, hand: hand, obj: object, obj_pose: object_pose, base: base_pose, hand_pose: hand_pose}
+    hook: placeable_hand_pose
+    samples: {arg: hand_pose, sampler: place, around: obj_pose}
+    description: The hand at the pose holds the object out at the exchange pose with the grasp it has; IK exists at the base.
+  receivingHandPose:
+    kind: pose
+    cost: expensive
+    args: {robot: robot, hand: hand, giver: hand, obj: object, obj_pose: object_pose, base: base_pose, give: hand_pose, hand_pose: hand_pose}
+    hook: receivable_hand_pose
+    samples: {arg: hand_pose, sampler: grasp, around: obj_pose}
+    description: While the giver holds the object out, the hand at the pose can grasp it; IK exists for both arms at once and the arms do not collide.
+
   # -- path constraints ---------------------------------------------------------------
   validBasePath:
     kind: path
@@ -119,3 +154,9 @@ predicates:
     args: {robot: robot, hand: hand, base: base_pose, start: hand_pose, goal: hand_pose}
     hook: valid_hand_path
     description: A collision-free arm path exists between the hand poses at the base pose.
+  validHandPathBeside:
+    kind: path
+    cost: expensive
+    args: {robot: robot, other: hand, other_pose: hand_pose, hand: hand, base: base_pose, start: hand_pose, goal: hand_pose}
+    hook: valid_hand_path_beside
+    description: A collision-free arm path of the hand between the poses while the robot's other hand stays at its pose.

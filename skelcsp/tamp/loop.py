@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 from skelcsp.compiler import Result, VerdictMemo, check, compile_skeleton
 from skelcsp.schemas.errors import InputError, Diagnostic
-from skelcsp.schemas.domain import Atom
+from skelcsp.schemas.domain import Atom, matching
 from skelcsp.schemas.scene import Scene
 from skelcsp.schemas.skeleton import Skeleton, Step
 from skelcsp.tamp.mapping import ANY_PREDICATE, LoadedMapping
@@ -116,9 +116,8 @@ class SkeletonBuilder:
                                         "the PDDL domain allows a step the YAML domain's state does not"))
                 continue
             for eff in schema.effect_atoms:
-                grounded = eff.ground(binding)
-                if eff.negated and all(a in binding for a in eff.args):
-                    state.discard(Atom(grounded.predicate, grounded.args))
+                if eff.negated:
+                    state.difference_update(matching(state, eff, binding))
             for eff in schema.effect_atoms:
                 grounded = eff.ground(binding)
                 if not eff.negated and all(a in binding for a in eff.args):
@@ -135,15 +134,14 @@ class SkeletonBuilder:
         # robot comes from hasHand).
         pres = [p.atom for p in schema.preconditions
                 if self.catalogue.get(p.atom.predicate) is not None
-                and self.catalogue[p.atom.predicate].kind == "state"]
+                and self.catalogue[p.atom.predicate].kind == "state" and not p.atom.negated]
         changed = True
         while changed:
             changed = False
             for atom in pres:
                 if all(a in binding for a in atom.args):
                     continue
-                matches = [s for s in state if s.predicate == atom.predicate and len(s.args) == len(atom.args)
-                           and all(a not in binding or binding[a] == v for a, v in zip(atom.args, s.args))]
+                matches = matching(state, atom, binding)
                 if len(matches) == 1:
                     for a, v in zip(atom.args, matches[0].args):
                         binding.setdefault(a, v)

@@ -76,7 +76,7 @@ def test_unknown_robot_plugin_suggests(tmp_path):
 
 
 def test_predicate_not_in_catalogue(tmp_path):
-    path = write(tmp_path, "domain.yaml", DOMAIN.replace("- reachableBasePose(robot", "- reachableBasPose(robot")
+    path = write(tmp_path, "domain.yaml", DOMAIN.replace("- reachableBasePose(robot", "- reachableBasPose(robot", 1)
                  .replace("catalogue: predicates.yaml", f"catalogue: {builtin('predicates.yaml')}"))
     with pytest.raises(InputError) as e:
         load_domain(path)
