@@ -77,6 +77,11 @@ class ArmIK:
             return self.memo[key]
         staging = self._staging
         staging.base(robot, base)
+        # The robot's other arms tucked: which solutions hit the robot's own body must not
+        # depend on where an earlier query left them.
+        for other in self._robots[robot].hands:
+            if other != hand:
+                staging.arm(robot, other, staging.tuck(robot, other))
         rng = random.Random(planning.stable_seed(self._seed, "ik", key))
         # The restarts are run here, one descent per simulator call, so that a solution
         # whose arm hits its own body or base (useless whatever the world) counts as a

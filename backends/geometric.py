@@ -33,9 +33,10 @@ end-effector convention of :mod:`skelcsp.schemas.robot`):
   placement when the hand is at ``H``; IK; nothing collides while carrying.
 * exchangeable object pose -- a held object's pose in the air, within reach of the
   base's arms, touching nothing (arms tucked).
-* receivable hand pose -- the giving hand (at its IK for its hand pose) holds the object
-  there, and the receiving hand at ``H`` has it between its open fingers; with both arms
-  at their IK solutions nothing collides, the arms with each other included.
+* givable hand pose -- the giving hand at ``H`` holds the object there with its grasp,
+  and the receiving hand (at its IK for its hand pose) has it between its open fingers;
+  with both arms at their IK solutions nothing collides, the arms with each other
+  included.
 * valid base path -- an SE(2) path, arms tucked, carrying what the robot holds.
 * valid hand path -- a joint-space path at a fixed base between the IK configurations of
   the two hand poses (either may be :data:`TUCK`), carrying what ``world`` says the hand
@@ -483,32 +484,32 @@ class GeometricBackend:
         self.stage(world, robot, base, objects={obj: obj_pose}, held=[h for h in world.held if h.obj != obj])
         return self._object_clear(obj, self.sim.collisions([obj]))
 
-    def receivable_hand_pose(self, world: World, *, robot: str, hand: str, giver: str, obj: str,
-                             obj_pose: Pose, base: Pose, give: Pose, hand_pose: Pose) -> Verdict:
-        """``giver`` holds ``obj`` by the grasp in ``world``, its hand at ``give`` putting
-        the object at ``obj_pose``; ``obj`` fits ``hand``'s open fingers and lies between
-        them at ``hand_pose``; IK reaches both hand poses from ``base``, and with both arms
-        there nothing collides (the two arms included; only the giver's fingers touch
-        ``obj``)."""
+    def givable_hand_pose(self, world: World, *, robot: str, hand: str, receiver: str, obj: str,
+                          obj_pose: Pose, base: Pose, take: Pose, hand_pose: Pose) -> Verdict:
+        """With the grasp ``world`` says ``hand`` holds ``obj`` by, the hand at
+        ``hand_pose`` holds the object at ``obj_pose``; ``obj`` fits ``receiver``'s open
+        fingers and lies between them at ``take``; IK reaches both hand poses from
+        ``base``, and with both arms there nothing collides (the two arms included; only
+        the giving hand's fingers touch ``obj``)."""
         body = self._body(obj)
-        if hand == giver:
-            return Verdict.fail(f"{hand} cannot take {obj} from itself")
-        h, bad = self._held(world, giver, obj)
+        if receiver == hand:
+            return Verdict.fail(f"{hand} cannot hand {obj} to itself")
+        h, bad = self._held(world, hand, obj)
         if bad is not None:
             return bad
-        off, ang = (give * h.grasp.inverse()).distance(obj_pose)
+        off, ang = (hand_pose * h.grasp.inverse()).distance(obj_pose)
         tol = self.options.relation_tolerance
         if off > tol or ang > tol:
-            return Verdict.fail(f"{giver}'s grasp puts {obj} {off:.3f} m / {math.degrees(ang):.1f}° "
-                                f"away from the exchange pose at its hand pose")
-        opening = self.robots[robot].hands[hand].opening
-        width = shapes.width_across(body, obj_pose, hand_pose.rotation()[:, 1])
+            return Verdict.fail(f"the grasp held puts {obj} {off:.3f} m / {math.degrees(ang):.1f}° "
+                                f"away from the exchange pose at this hand pose")
+        opening = self.robots[robot].hands[receiver].opening
+        width = shapes.width_across(body, obj_pose, take.rotation()[:, 1])
         if width > opening + 1e-9:
-            return Verdict.fail(f"{obj} is {width:.3f} m wide across {hand}'s fingers > opening {opening:.3f} m")
-        if not shapes.between_fingers(body, obj_pose, hand_pose):
-            return Verdict.fail(f"{obj} is not between {hand}'s fingers at the hand pose")
+            return Verdict.fail(f"{obj} is {width:.3f} m wide across {receiver}'s fingers > opening {opening:.3f} m")
+        if not shapes.between_fingers(body, obj_pose, take):
+            return Verdict.fail(f"{obj} is not between {receiver}'s fingers at its hand pose")
         arms = {}
-        for which, pose in ((giver, give), (hand, hand_pose)):
+        for which, pose in ((hand, hand_pose), (receiver, take)):
             q = self._ik.solve(robot, which, base, pose)
             if q is None:
                 return Verdict.fail(f"no IK solution for {which} ({self.options.ik_restarts} restarts)")

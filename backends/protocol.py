@@ -231,12 +231,12 @@ class Backend(Protocol):
         hands it to another) lies within the arms' reach radius and touches nothing, the
         robot with its arms tucked included."""
 
-    def receivable_hand_pose(self, world: World, *, robot: str, hand: str, giver: str, obj: str,
-                             obj_pose: Pose, base: Pose, give: Pose, hand_pose: Pose) -> Verdict:
-        """While ``giver`` holds ``obj`` at ``obj_pose`` with the grasp in ``world`` (its
-        hand at ``give``), ``hand`` at ``hand_pose`` can take it: ``obj`` fits between its
-        open fingers; IK exists at ``base`` for both arms at once, and nothing collides,
-        the two arms with each other included."""
+    def givable_hand_pose(self, world: World, *, robot: str, hand: str, receiver: str, obj: str,
+                          obj_pose: Pose, base: Pose, take: Pose, hand_pose: Pose) -> Verdict:
+        """``hand``, holding ``obj`` with the grasp in ``world``, holds it out at
+        ``obj_pose`` from ``hand_pose``, while ``receiver`` at ``take`` closes on it:
+        ``obj`` fits between the receiver's open fingers; IK exists at ``base`` for both
+        arms at once, and nothing collides, the two arms with each other included."""
 
     # -- path constraints ---------------------------------------------------------
     def valid_base_path(self, world: World, *, robot: str, start: Pose, goal: Pose) -> Verdict:

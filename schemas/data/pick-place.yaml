@@ -184,8 +184,9 @@ actions:
       - graspedBy(obj, hand, handPose5)
 
   # -- handing over: from one hand of a robot to another, the base standing still --------
-  # At the exchange the object is in the air before the base (objLoc); the giver holds it
-  # there (givePose, its grasp around objLoc) while the receiver closes on it (takePose).
+  # At the exchange the object is in the air before the base (objLoc); the receiver can
+  # close on it there (takePose, checked alone first), and the giver holds it there
+  # (givePose, its grasp around objLoc) with the receiver's arm out at takePose.
   # The giver's arm goes out carrying; the receiver's comes in beside it; then the giver's
   # goes back beside the receiver's, and the receiver's back carrying.
   HandOver:
@@ -201,8 +202,8 @@ actions:
       - handAt(giver, giverPose0)
       - handAt(receiver, receiverPose0)
       - exchangeableObjectPose(robot, obj, baseLoc, objLoc)
-      - givingHandPose(robot, giver, obj, objLoc, baseLoc, givePose)
-      - receivingHandPose(robot, receiver, giver, obj, objLoc, baseLoc, givePose, takePose)
+      - receivingHandPose(robot, receiver, obj, objLoc, baseLoc, takePose)
+      - givingHandPose(robot, giver, receiver, obj, objLoc, baseLoc, takePose, givePose)
       - validHandPath(robot, giver, baseLoc, giverPose0, givePose)
       - validHandPathBeside(robot, giver, givePose, receiver, baseLoc, receiverPose0, takePose)
       - holds: validHandPathBeside(robot, receiver, takePose, giver, baseLoc, givePose, giverPose0)

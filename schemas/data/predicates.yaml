@@ -126,20 +126,20 @@ predicates:
     samples: {arg: obj_pose, sampler: handover, around: base}
     world: [objects]
     description: The object at the pose, in the air before the base, is within the arms' reach and touches nothing.
-  givingHandPose:
-    kind: pose
-    cost: expensive
-    args: {robot: robot, hand: hand, obj: object, obj_pose: object_pose, base: base_pose, hand_pose: hand_pose}
-    hook: placeable_hand_pose
-    samples: {arg: hand_pose, sampler: place, around: obj_pose}
-    description: The hand at the pose holds the object out at the exchange pose with the grasp it has; IK exists at the base.
   receivingHandPose:
     kind: pose
     cost: expensive
-    args: {robot: robot, hand: hand, giver: hand, obj: object, obj_pose: object_pose, base: base_pose, give: hand_pose, hand_pose: hand_pose}
-    hook: receivable_hand_pose
+    args: {robot: robot, hand: hand, obj: object, obj_pose: object_pose, base: base_pose, hand_pose: hand_pose}
+    hook: graspable_hand_pose
     samples: {arg: hand_pose, sampler: grasp, around: obj_pose}
-    description: While the giver holds the object out, the hand at the pose can grasp it; IK exists for both arms at once and the arms do not collide.
+    description: The hand at the pose can close on the object held out at the exchange pose (the giving arm left out); IK exists at the base.
+  givingHandPose:
+    kind: pose
+    cost: expensive
+    args: {robot: robot, hand: hand, receiver: hand, obj: object, obj_pose: object_pose, base: base_pose, take: hand_pose, hand_pose: hand_pose}
+    hook: givable_hand_pose
+    samples: {arg: hand_pose, sampler: place, around: obj_pose}
+    description: The hand at the pose holds the object out at the exchange pose with its grasp while the receiver at its pose closes on it; IK exists for both arms at once and the arms do not collide.
 
   # -- path constraints ---------------------------------------------------------------
   validBasePath:
