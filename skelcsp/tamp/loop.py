@@ -24,6 +24,7 @@ constraint) needs no prefix checks: that step fails whatever came before.
 
 from __future__ import annotations
 
+import re
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -33,10 +34,10 @@ from skelcsp.schemas.errors import InputError, Diagnostic
 from skelcsp.schemas.domain import Atom, matching
 from skelcsp.schemas.scene import Scene
 from skelcsp.schemas.skeleton import Skeleton, Step
-from skelcsp.tamp.mapping import ANY_PREDICATE, LoadedMapping
+from skelcsp.tamp.mapping import ANY_PREDICATE, CULPRIT, LoadedMapping
 from skelcsp.tamp.planner import PlanOutcome, Task
 
-__all__ = ["SkeletonBuilder", "skeleton_text", "Blame", "blame", "learn", "Attempt", "LoopResult",
+__all__ = ["SkeletonBuilder", "skeleton_text", "Blame", "blame", "culprit", "learn", "Attempt", "LoopResult",
            "run_loop"]
 
 
@@ -106,6 +107,9 @@ class SkeletonBuilder:
                     binding[yname] = self.names.get(args[src.index].lower(), args[src.index])
                 elif src.kind == "new":
                     binding[yname] = fresh(src.name)
+                elif src.kind == "initial":
+                    # check_against_pddl made sure the object is one of the scene.
+                    binding[yname] = self.scene.object_pose_ref(self.names[args[src.index].lower()])
             self._bind_from_state(schema, binding, state)
             unbound = [y for y, s in loaded.sources.items() if s.kind == "current" and y not in binding]
             if unbound:
@@ -318,23 +322,61 @@ def _fact_text(predicate: str, args: tuple[str, ...]) -> str:
     return f"({predicate} {' '.join(args)})"
 
 
-def learn(task: Task, mapping: LoadedMapping, outcome: PlanOutcome, found: Blame) -> tuple[list, str]:
-    """The new facts the blamed step's ``learn`` rule gives, and a note if there are none."""
+_COUNTED = re.compile(r"^(\d+)x (.*)$")
+
+
+def culprit(found: Blame, scene: Scene, mapping: LoadedMapping,
+            actions: list[tuple[str, tuple[str, ...]]]) -> str | None:
+    """The movable object the blamed step's reasons name most often: what stands in the
+    way. Not counted: the blamed step's own arguments, and every object an earlier step
+    moved (its YAML action deletes the object's ``objectAt``: it no longer stands at its
+    start). Reasons are counted as the blame lists them (``"12x placeableHandPose:
+    robot/panda_hand collides with board"``). None when no other movable object is named."""
+    own = {a.lower() for a in actions[found.step - 1][1]}
+    for name, args in actions[:found.step - 1]:
+        loaded = mapping.actions[name.lower()]
+        schema = mapping.domain.domain.actions[loaded.schema]
+        for eff in schema.effect_atoms:
+            if eff.negated and eff.predicate == "objectAt":
+                src = loaded.sources.get(eff.args[0])
+                if src is not None and src.kind == "param":
+                    own.add(args[src.index].lower())
+    words = {o.lower(): o for o in scene.objects if o.lower() not in own}
+    counts: Counter = Counter()
+    for line in found.reasons:
+        m = _COUNTED.match(line)
+        n, text = (int(m.group(1)), m.group(2)) if m else (1, line)
+        for word in set(re.findall(r"[\w-]+", text.lower())):
+            if word in words:
+                counts[word] += n
+    return counts.most_common(1)[0][0] if counts else None
+
+
+def learn(task: Task, mapping: LoadedMapping, outcome: PlanOutcome, found: Blame,
+          scene: Scene | None = None) -> tuple[list, str]:
+    """The new facts the blamed step's ``learn`` rule gives, and a note if there are none.
+    A rule naming ``?culprit`` applies when the reasons name one (:func:`culprit`, which
+    needs the ``scene``)."""
     name, args = outcome.actions[found.step - 1]
     loaded = mapping.actions[name.lower()]
+    blamed = culprit(found, scene, mapping, outcome.actions) if scene is not None else None
     tried = []
     # The most-rejecting predicate first; one without a rule of its own takes `*`.
     for pred in [*found.predicates, ANY_PREDICATE]:
-        template = loaded.learn.get(pred) or loaded.learn.get(ANY_PREDICATE)
-        if template is None or _fact_text(*template.ground(args)) in tried:
-            continue
-        fact = template.ground(args)
-        if not task.has_fact(*fact):
-            return [fact], ""
-        tried.append(_fact_text(*fact))
+        for group in loaded.learn.get(pred) or loaded.learn.get(ANY_PREDICATE) or ():
+            facts = [t.ground(args, blamed) for t in group]
+            text = " ".join(_fact_text(*f) for f in facts if f is not None)
+            if None in facts or text in tried:
+                continue
+            if not all(task.has_fact(*f) for f in facts):
+                return facts, ""
+            tried.append(text)
     step = f"step {found.step} ({name} {' '.join(args)})"
     if tried:
         return [], f"{step} fails, but what its rule teaches is known already: {', '.join(tried)}"
+    if any(t.needs_culprit for alts in loaded.learn.values() for group in alts for t in group):
+        return [], (f"{step} fails {', '.join(found.predicates) or 'its checks'}, and its reasons name no "
+                    f"movable object for ?{CULPRIT}")
     return [], (f"{step} fails {', '.join(found.predicates) or 'its checks'}, and the mapping's `learn` for "
                 f"{mapping.key_of(name.lower())} has no rule for that (nor `*`)")
 
@@ -410,7 +452,7 @@ def run_loop(task: Task, mapping: LoadedMapping, scene: Scene, robots: dict, bac
             attempt.note = "a prefix check timed out: no step could be blamed"
             _report(on_attempt, attempt)
             return finish("timeout", f"plan {number} is infeasible, but finding the step to blame timed out")
-        facts, attempt.note = learn(task, mapping, outcome, found)
+        facts, attempt.note = learn(task, mapping, outcome, found, scene)
         for fact in facts:
             task.add_fact(*fact)
         attempt.learned = [_fact_text(*f) for f in facts]

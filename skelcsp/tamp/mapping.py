@@ -26,15 +26,19 @@ from skelcsp.schemas.errors import InputError, Diagnostic, did_you_mean
 from skelcsp.schemas.load import LoadedDomain, Located, load_yaml, validate
 
 __all__ = ["Mapping", "ActionMapping", "LoadedMapping", "Source", "FactTemplate", "load_mapping",
-           "default_mapping_path", "check_against_pddl", "ANY_PREDICATE"]
+           "default_mapping_path", "check_against_pddl", "ANY_PREDICATE", "CULPRIT"]
 
 #: The ``learn`` key that stands for every predicate without an entry of its own.
 ANY_PREDICATE = "*"
+#: The name a learned fact may use for the movable object the failing checks blame:
+#: the one their reasons name most often (``(obstructs ?culprit ?o)``).
+CULPRIT = "culprit"
 
 _NAME = r"[A-Za-z_][\w-]*"
-_SOURCE = re.compile(rf"^(?:(current)|new\s+([A-Za-z_]\w*)|({_NAME}))$")
-_FACT = re.compile(rf"^\(\s*({_NAME})((?:\s+\?{_NAME})*)\s*\)$")
-_RESERVED = ("current", "new")
+_SOURCE = re.compile(rf"^(?:(current)|new\s+([A-Za-z_]\w*)|initial\s+({_NAME})|({_NAME}))$")
+_FACT = re.compile(rf"\(\s*({_NAME})((?:\s+\?{_NAME})*)\s*\)")
+_FACTS = re.compile(rf"^\s*(?:{_FACT.pattern}\s*)+$")
+_RESERVED = ("current", "new", "initial", CULPRIT)
 
 
 class _Strict(BaseModel):
@@ -49,29 +53,35 @@ class ActionMapping(_Strict):
         description="Names for the PDDL action's parameters, in order")
     args: dict[str, str] = Field(
         description="Every YAML schema parameter: a PDDL parameter name, `current`, "
-        "or `new <Name>` (a fresh pose reference)")
-    learn: dict[str, str] = Field(
+        "`new <Name>` (a fresh pose reference) or `initial <parameter>` (that object's "
+        "initial pose in the scene)")
+    learn: dict[str, str | tuple[str, ...]] = Field(
         default_factory=dict,
-        description="Failing predicate (or `*`) -> PDDL fact over ?parameters to add when "
-        "this step's motion check fails")
+        description="Failing predicate (or `*`) -> PDDL facts over ?parameters (and ?culprit, "
+        "the movable object the failing checks name most) to add when this step's motion "
+        "check fails; a list: the first of them that applies and is new")
 
     @field_validator("args")
     @classmethod
     def _sources_parse(cls, value: dict[str, str]) -> dict[str, str]:
         for key, text in value.items():
             if not isinstance(text, str) or not _SOURCE.match(text.strip()):
-                raise ValueError(f"{key}: expected a PDDL parameter name, `current` or "
-                                 f"`new <Name>`, got {text!r}")
+                raise ValueError(f"{key}: expected a PDDL parameter name, `current`, "
+                                 f"`new <Name>` or `initial <parameter>`, got {text!r}")
         return value
 
     @field_validator("learn")
     @classmethod
-    def _facts_parse(cls, value: dict[str, str]) -> dict[str, str]:
-        for key, text in value.items():
-            if not isinstance(text, str) or not _FACT.match(text.strip()):
-                raise ValueError(f"{key}: expected a PDDL fact such as '(blocked-placement ?o ?p)', "
-                                 f"got {text!r}")
-        return value
+    def _facts_parse(cls, value: dict) -> dict[str, tuple[str, ...]]:
+        out = {}
+        for key, texts in value.items():
+            texts = (texts,) if isinstance(texts, str) else tuple(texts)
+            for text in texts:
+                if not isinstance(text, str) or not _FACTS.match(text):
+                    raise ValueError(f"{key}: expected PDDL facts such as '(blocked-placement ?o ?p)', "
+                                     f"got {text!r}")
+            out[key] = texts
+        return out
 
 
 class Mapping(_Strict):
@@ -86,24 +96,32 @@ class Mapping(_Strict):
 @dataclass(frozen=True)
 class Source:
     """Where one YAML argument comes from: ``param`` (a PDDL parameter's index),
-    ``current`` (the pose the state holds) or ``new`` (a fresh pose reference)."""
+    ``current`` (the pose the state holds), ``new`` (a fresh pose reference) or
+    ``initial`` (the scene's initial pose of the object a PDDL parameter names)."""
 
     kind: str
-    index: int = -1      # param: position among the PDDL parameters
-    name: str = ""       # new: the base name; param: the parameter's name
+    index: int = -1      # param, initial: position among the PDDL parameters
+    name: str = ""       # new: the base name; param, initial: the parameter's name
 
 
 @dataclass(frozen=True)
 class FactTemplate:
-    """``(predicate ?a ?b)`` over PDDL parameter positions."""
+    """``(predicate ?a ?b)`` over PDDL parameter positions; position -1 is ``?culprit``."""
 
     predicate: str
     indices: tuple[int, ...]
     text: str
 
-    def ground(self, args: tuple[str, ...]) -> tuple[str, tuple[str, ...]]:
-        """The fact for one ground PDDL action."""
-        return self.predicate, tuple(args[i] for i in self.indices)
+    @property
+    def needs_culprit(self) -> bool:
+        return -1 in self.indices
+
+    def ground(self, args: tuple[str, ...], culprit: str | None = None) -> tuple[str, tuple[str, ...]] | None:
+        """The fact for one ground PDDL action; None when it names ``?culprit`` and there
+        is none."""
+        if self.needs_culprit and culprit is None:
+            return None
+        return self.predicate, tuple(culprit if i == -1 else args[i] for i in self.indices)
 
 
 @dataclass
@@ -112,7 +130,8 @@ class LoadedAction:
     schema: str               # canonical YAML action name
     parameters: tuple[str, ...]
     sources: dict[str, Source]      # YAML parameter -> source, in YAML parameter order
-    learn: dict[str, FactTemplate]  # predicate or "*" -> template
+    # predicate or "*" -> alternatives, the first applicable wins; each the facts learned together
+    learn: dict[str, tuple[tuple[FactTemplate, ...], ...]]
 
 
 class LoadedMapping:
@@ -227,22 +246,29 @@ def _load_action(name: str, am: ActionMapping, domain: LoadedDomain, located: Lo
                 sources[pname] = Source("current")
             elif m.group(2):
                 sources[pname] = Source("new", name=m.group(2))
+            elif ptype == "object_pose" and m.group(3):
+                if m.group(3).lower() not in params:
+                    problems.append(located.problem(where, f"{m.group(3)!r} is not one of this action's parameters "
+                                                    f"({', '.join(am.parameters)})", did_you_mean(m.group(3), am.parameters)))
+                else:
+                    sources[pname] = Source("initial", params.index(m.group(3).lower()), m.group(3))
             else:
-                problems.append(located.problem(where, f"{schema_name}'s {pname} is a {ptype}, and the PDDL "
-                                                "actions have no poses: write `current` or `new <Name>`"))
+                problems.append(located.problem(
+                    where, f"{schema_name}'s {pname} is a {ptype}, and the PDDL actions have no poses: write "
+                    f"`current`, `new <Name>`{' or `initial <parameter>`' if ptype == 'object_pose' else ''}"))
         else:
-            if not m.group(3):
+            if not m.group(4):
                 problems.append(located.problem(where, f"{schema_name}'s {pname} is a {ptype}: "
                                                 "name the PDDL parameter it comes from",
                                                 f"one of {', '.join(am.parameters)}"))
-            elif m.group(3).lower() not in params:
-                problems.append(located.problem(where, f"{m.group(3)!r} is not one of this action's parameters "
-                                                f"({', '.join(am.parameters)})", did_you_mean(m.group(3), am.parameters)))
+            elif m.group(4).lower() not in params:
+                problems.append(located.problem(where, f"{m.group(4)!r} is not one of this action's parameters "
+                                                f"({', '.join(am.parameters)})", did_you_mean(m.group(4), am.parameters)))
             else:
-                sources[pname] = Source("param", params.index(m.group(3).lower()), m.group(3))
+                sources[pname] = Source("param", params.index(m.group(4).lower()), m.group(4))
     used = {a.atom.predicate for a in schema.preconditions}
-    learn: dict[str, FactTemplate] = {}
-    for key, text in am.learn.items():
+    learn: dict[str, tuple[tuple[FactTemplate, ...], ...]] = {}
+    for key, texts in am.learn.items():
         where = loc + ("learn", key)
         if key != ANY_PREDICATE:
             if key not in catalogue:
@@ -253,14 +279,20 @@ def _load_action(name: str, am: ActionMapping, domain: LoadedDomain, located: Lo
                                                 did_you_mean(key, sorted(p for p in used
                                                                          if catalogue.get(p) and catalogue[p].kind != "state"))))
                 continue
-        m = _FACT.match(text.strip())
-        names = [v[1:] for v in m.group(2).split()]
-        bad = [v for v in names if v.lower() not in params]
-        if bad:
-            problems.append(located.problem(where, f"?{bad[0]} is not one of this action's parameters "
-                                            f"({', '.join(am.parameters)})", did_you_mean(bad[0], am.parameters)))
-            continue
-        learn[key] = FactTemplate(m.group(1).lower(), tuple(params.index(v.lower()) for v in names), text.strip())
+        alternatives = []
+        for text in texts:
+            group = []
+            for m in _FACT.finditer(text):
+                names = [v[1:] for v in m.group(2).split()]
+                bad = [v for v in names if v.lower() not in params and v.lower() != CULPRIT]
+                if bad:
+                    problems.append(located.problem(where, f"?{bad[0]} is not one of this action's parameters "
+                                                    f"({', '.join(am.parameters)})", did_you_mean(bad[0], am.parameters)))
+                    continue
+                group.append(FactTemplate(m.group(1).lower(), tuple(-1 if v.lower() == CULPRIT else params.index(v.lower())
+                                                                    for v in names), m.group(0)))
+            alternatives.append(tuple(group))
+        learn[key] = tuple(alternatives)
     if len(problems) > before:
         return None
     return LoadedAction(name.lower(), schema_name, tuple(am.parameters), sources, learn)
@@ -326,6 +358,15 @@ def check_against_pddl(mapping: LoadedMapping, task, scene_names: dict[str, set[
             continue
         schema = mapping.domain.domain.actions[loaded.schema]
         for yname, src in loaded.sources.items():
+            if src.kind == "initial":
+                pddl_param, pddl_type = params[src.index]
+                got = _task_type(mapping, task, pddl_type)
+                if got != "object":
+                    problems.append(mapping.problem(
+                        ("actions", key, "args", yname),
+                        f"`initial ?{pddl_param}` needs a movable object, but ?{pddl_param} of {name!r} is "
+                        f"{_a(pddl_type)} ({f'mapped to {got}' if got else 'a type not mapped'} in `types`)"))
+                continue
             if src.kind != "param":
                 continue
             pddl_param, pddl_type = params[src.index]
@@ -336,25 +377,15 @@ def check_against_pddl(mapping: LoadedMapping, task, scene_names: dict[str, set[
                     ("actions", key, "args", yname),
                     f"{loaded.schema}'s {yname} is {_a(want)} but PDDL parameter ?{pddl_param} of {name!r} is "
                     f"{_a(pddl_type)} ({f'mapped to {got}' if got else 'a type not mapped'} in `types`)"))
-        for pred, template in loaded.learn.items():
+        for pred, group in [(p, g) for p, alts in loaded.learn.items() for g in alts]:
             where = ("actions", key, "learn", pred)
-            sig = fluents.get(template.predicate)
-            if sig is None:
-                problems.append(mapping.problem(where, f"the PDDL domain has no predicate {template.predicate!r}",
-                                                did_you_mean(template.predicate, fluents)))
-                continue
-            if len(sig) != len(template.indices):
-                problems.append(mapping.problem(where, f"PDDL predicate {template.predicate!r} takes {len(sig)} "
-                                                f"arguments, the fact gives {len(template.indices)}"))
-                continue
-            for i, want in zip(template.indices, sig):
-                if not task.is_subtype(params[i][1], want):
-                    problems.append(mapping.problem(where, f"?{loaded.parameters[i]} is a {params[i][1]} but "
-                                                    f"{template.predicate!r} takes a {want} there"))
-            if template.predicate not in negated:
+            if not any(t.predicate in negated for t in group):
+                shown = " or ".join(f"(not ({t.predicate} ...))" for t in group)
                 problems.append(mapping.problem(
-                    where, f"no PDDL action requires (not ({template.predicate} ...)): learning it would "
+                    where, f"no PDDL action requires {shown}: learning it would "
                     "not change the next plan", f"add the negated precondition to the actions in {dom.file}"))
+            for template in group:
+                problems.extend(_fact_problems(mapping, task, loaded, params, fluents, where, template))
     for key, loaded in mapping.actions.items():
         if key not in pddl_actions:
             problems.append(mapping.problem(("actions", mapping.key_of(key)),
@@ -375,6 +406,29 @@ def check_against_pddl(mapping: LoadedMapping, task, scene_names: dict[str, set[
                                      did_you_mean(obj, scene_names[ttype])))
     if problems:
         raise InputError(problems)
+
+
+def _fact_problems(mapping: LoadedMapping, task, loaded: LoadedAction, params, fluents, where,
+                   template: FactTemplate) -> list[Diagnostic]:
+    """What is wrong with one learned fact against the PDDL domain: an unknown predicate,
+    the wrong number of arguments, or arguments of the wrong type."""
+    sig = fluents.get(template.predicate)
+    if sig is None:
+        return [mapping.problem(where, f"the PDDL domain has no predicate {template.predicate!r}",
+                                did_you_mean(template.predicate, fluents))]
+    if len(sig) != len(template.indices):
+        return [mapping.problem(where, f"PDDL predicate {template.predicate!r} takes {len(sig)} "
+                                f"arguments, the fact gives {len(template.indices)}")]
+    problems = []
+    for i, want in zip(template.indices, sig):
+        if i == -1:
+            if _task_type(mapping, task, want) != "object":
+                problems.append(mapping.problem(where, f"?{CULPRIT} is a movable object, but "
+                                                f"{template.predicate!r} takes a {want} there"))
+        elif not task.is_subtype(params[i][1], want):
+            problems.append(mapping.problem(where, f"?{loaded.parameters[i]} is a {params[i][1]} but "
+                                            f"{template.predicate!r} takes a {want} there"))
+    return problems
 
 
 def _a(word: str) -> str:

@@ -38,7 +38,7 @@ def test_shipped_mapping_loads_and_sits_next_to_the_domain():
     assert move.schema == "MoveBaseForPickUp"
     assert [(y, s.kind) for y, s in move.sources.items()] == [
         ("robot", "param"), ("obj", "param"), ("baseLoc0", "current"), ("baseLoc1", "new")]
-    assert m.actions["putdowngeneral"].learn["*"].ground(("robot", "gripper", "object03", "table02")) == (
+    assert m.actions["putdowngeneral"].learn["*"][0][0].ground(("robot", "gripper", "object03", "table02")) == (
         "blocked-placement", ("object03", "table02"))
 
 
