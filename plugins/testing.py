@@ -17,7 +17,9 @@ Everything is built through the plugin registry and asked through the hooks of
 :class:`skelcsp.backends.Backend`, on small scenes written here as :class:`Scene`
 models: a mobile Panda ``r1`` before ``table1`` with the box ``box1`` on it, and a few
 stations away from the table (a pen of walls, a ledge, a wall) for the cases a table
-cannot show. Hand poses follow the samplers' convention (z approach, horizontal; y
+cannot show; for stacking, supports of every shape on a table
+(:func:`stacking_scene`); for handing over, the two-armed PR2 (:func:`two_arm_scene`,
+skipped without example-robot-data). Hand poses follow the samplers' convention (z approach, horizontal; y
 closing, horizontal; x up), so the poses asked are the ones the compiler asks.
 
 The optional helpers ``arm_ik`` and ``hand_pose_at`` (offered by every
@@ -44,7 +46,8 @@ from skelcsp.plugins import load_backend, load_robot
 from skelcsp.schemas.geometry import Pose, wrap_angle
 from skelcsp.schemas.scene import Scene
 
-__all__ = ["BackendContract", "SimulatorContract", "contract_scene", "make_backend", "side_grasp",
+__all__ = ["BackendContract", "SimulatorContract", "contract_scene", "stacking_scene", "two_arm_scene",
+           "make_backend", "side_grasp",
            "facing", "ROBOT", "HAND", "OBJ"]
 
 ROBOT = "r1"
@@ -97,6 +100,34 @@ def contract_scene() -> Scene:
         "objects": {OBJ: {"shape": "box", "size": [0.05, 0.05, 0.12], "on": "table1", "xy": [0.8, 0.0]},
                     "wide": {"shape": "box", "size": [0.1, 0.1, 0.1], "on": "table1", "xy": [1.15, -0.25]}},
         "obstacles": obstacles,
+    })
+
+
+def stacking_scene() -> Scene:
+    """A block and the supports it may or may not stack on: a slab (a box wider than it),
+    a can (a standing cylinder wider than it), a peg (too narrow) and a ball."""
+    def on(shape, size, xy):
+        return {"shape": shape, "size": size, "on": "table1", "xy": xy}
+    return Scene.model_validate({
+        "robots": {ROBOT: {"plugin": "mobile-panda", "base": [0.0, 0.0, 0.0]}},
+        "planes": {"table1": {"center": [1.0, 0.0], "size": [0.6, 0.8], "height": 0.6}},
+        "objects": {"block": on("box", [0.05, 0.05, 0.1], [0.8, 0.3]),
+                    "slab": on("box", [0.1, 0.1, 0.1], [0.9, 0.0]),
+                    "can": on("cylinder", [0.09, 0.1], [1.1, 0.2]),
+                    "peg": on("box", [0.03, 0.03, 0.1], [0.9, -0.25]),
+                    "ball": on("sphere", [0.08], [1.1, -0.2])},
+    })
+
+
+#: The two-armed robot's name in :func:`two_arm_scene`, its hands and the object they pass.
+TWO_ARMS, GIVER, RECEIVER, BOTTLE = "r2", "rgripper", "lgripper", "bottle"
+
+
+def two_arm_scene() -> Scene:
+    """The PR2 at the origin and a flat bottle (5 x 10 x 20 cm) standing out of its way."""
+    return Scene.model_validate({
+        "robots": {TWO_ARMS: {"plugin": "pr2", "base": [0.0, 0.0, 0.0]}},
+        "objects": {BOTTLE: {"shape": "box", "size": [0.05, 0.1, 0.2], "xyz": [3.0, 3.0, 0.101]}},
     })
 
 
@@ -276,6 +307,123 @@ class BackendContract:
         assert backend.retractable_hand_pose(placed, place=place, hand_pose=place * Pose((0.0, 0.0, -0.1)), **args)
         v = backend.retractable_hand_pose(placed, place=place, hand_pose=Pose((0.0, 0.0, 0.1)) * place, **args)
         assert not v and short(v)
+
+    # -- stacking -----------------------------------------------------------------------
+    @pytest.fixture(scope="class")
+    def stacking(self):
+        b = make_backend(self.backend_name, scene=stacking_scene())
+        yield b
+        b.close()
+
+    @staticmethod
+    def on_top(scene: Scene, support: str, support_pose: Pose | None = None, dx: float = 0.0,
+               dz: float = 0.0) -> tuple[World, Pose, Pose]:
+        """The world of the stacking scene, the support's pose and the block's pose
+        resting centred on its top (moved by ``dx`` along x, ``dz`` up)."""
+        under = scene.objects[support]
+        pose = support_pose or Pose(scene.body_center(support))
+        top = pose * Pose((dx, 0.0, under.height / 2 + scene.objects["block"].height / 2 + 0.001 + dz))
+        objects = tuple((n, pose if n == support else Pose(scene.body_center(n))) for n in scene.objects)
+        return World(objects), pose, top
+
+    def test_a_block_rests_on_a_flat_top_wide_enough(self, stacking):
+        scene = stacking_scene()
+        for support in ("slab", "can"):
+            world, pose, top = self.on_top(scene, support)
+            v = stacking.stackable_object_pose(world, obj="block", support=support, support_pose=pose, obj_pose=top)
+            assert v, (support, v.reason)
+
+    def test_a_top_too_small_or_not_flat_is_refused_saying_so(self, stacking):
+        scene = stacking_scene()
+        world, pose, top = self.on_top(scene, "peg")
+        v = stacking.stackable_object_pose(world, obj="block", support="peg", support_pose=pose, obj_pose=top)
+        assert not v and "too small" in v.reason and "peg" in v.reason and short(v)
+        world, pose, top = self.on_top(scene, "ball")
+        v = stacking.stackable_object_pose(world, obj="block", support="ball", support_pose=pose, obj_pose=top)
+        assert not v and "flat" in v.reason and "sphere" in v.reason and short(v)
+
+    def test_a_block_overhanging_floating_or_sunk_on_a_top_fails(self, stacking):
+        scene = stacking_scene()
+        args = dict(obj="block", support="slab")
+        for dx, dz, word in ((0.04, 0.0, "overhangs"), (0.0, 0.02, "does not rest"), (0.0, -0.01, "sinks")):
+            world, pose, top = self.on_top(scene, "slab", dx=dx, dz=dz)
+            v = stacking.stackable_object_pose(world, support_pose=pose, obj_pose=top, **args)
+            assert not v and word in v.reason and short(v), (dx, dz, v.reason)
+
+    def test_stacking_follows_the_support_and_sees_other_objects(self, stacking):
+        scene = stacking_scene()
+        moved = Pose.from_xy_yaw(1.15, -0.05, 0.5, z=scene.body_center("slab")[2])
+        world, pose, top = self.on_top(scene, "slab", support_pose=moved)
+        assert stacking.stackable_object_pose(world, obj="block", support="slab", support_pose=pose, obj_pose=top)
+        # Where the slab stood before, the block has nothing under it.
+        _, _, old = self.on_top(scene, "slab")
+        v = stacking.stackable_object_pose(world, obj="block", support="slab", support_pose=pose, obj_pose=old)
+        assert not v and short(v)
+        # The peg standing on the slab's top is in the way.
+        crowded = World(tuple((n, top * Pose((0.03, 0.0, 0.0)) if n == "peg" else p) for n, p in world.objects))
+        v = stacking.stackable_object_pose(crowded, obj="block", support="slab", support_pose=pose, obj_pose=top)
+        assert not v and "peg" in v.reason and short(v)
+
+    # -- handing over -----------------------------------------------------------------
+    @pytest.fixture(scope="class")
+    def two_arms(self):
+        from skelcsp.backends.robot_files import package_installed
+
+        if not package_installed("example-robot-data"):
+            pytest.skip("needs example-robot-data (the PR2): pip install 'skelcsp[robots]'")
+        b = make_backend(self.backend_name, scene=two_arm_scene())
+        yield b
+        b.close()
+
+    @staticmethod
+    def exchange() -> tuple[World, Pose, Pose, Pose, Pose]:
+        """The bottle held out by the right gripper before the PR2's chest (on the -y
+        face, 5 cm below the middle), where the left one takes it (on the +y face, 5 cm
+        above, wrist rolled): world, object pose, giving and taking hand poses, and the
+        grasp the giver holds."""
+        roll = Pose.from_axis_angle((0, 0, 1), math.pi)
+        grasp = side_grasp(3 * math.pi / 2, z=-0.05)
+        obj = Pose.from_xy_yaw(0.45, -0.15, 0.0, z=1.0)
+        world = World((), (Held(GIVER, BOTTLE, grasp),))
+        return world, obj, obj * grasp, obj * side_grasp(math.pi / 2, z=0.05) * roll, grasp
+
+    def test_exchange_pose_before_the_chest_holds_inside_the_robot_or_far_fails(self, two_arms):
+        world, obj, _, _, _ = self.exchange()
+        args = dict(robot=TWO_ARMS, obj=BOTTLE, base=Pose())
+        assert two_arms.exchangeable_object_pose(world, obj_pose=obj, **args)
+        v = two_arms.exchangeable_object_pose(world, obj_pose=Pose((0.0, -0.1, 1.0)), **args)
+        assert not v and "collides" in v.reason and short(v)
+        v = two_arms.exchangeable_object_pose(world, obj_pose=Pose((2.0, 0.0, 1.0)), **args)
+        assert not v and "reach" in v.reason and short(v)
+
+    def test_two_hands_hold_the_bottle_at_one_pose_and_their_arms_must_not_collide(self, two_arms):
+        world, obj, give, take, _ = self.exchange()
+        args = dict(robot=TWO_ARMS, hand=GIVER, receiver=RECEIVER, obj=BOTTLE, obj_pose=obj, base=Pose())
+        v = two_arms.givable_hand_pose(world, take=take, hand_pose=give, **args)
+        assert v, v.reason
+        # The left gripper where the right one holds: the two grippers collide.
+        same = obj * side_grasp(math.pi / 2, z=-0.05) * Pose.from_axis_angle((0, 0, 1), math.pi)
+        v = two_arms.givable_hand_pose(world, take=same, hand_pose=give, **args)
+        assert not v and "r2/l_" in v.reason and "r2/r_" in v.reason and short(v)
+        # The giving hand must hold the bottle at the exchange pose with its grasp.
+        v = two_arms.givable_hand_pose(world, take=take, hand_pose=give * Pose((0.0, 0.03, 0.0)), **args)
+        assert not v and "away" in v.reason and short(v)
+        v = two_arms.givable_hand_pose(world, take=take, hand_pose=give, **{**args, "base": Pose.from_xy_yaw(-1.0, 0, 0)})
+        assert not v and "IK" in v.reason and short(v)
+
+    def test_an_arm_moves_beside_the_other_held_out(self, two_arms):
+        world, obj, give, take, grasp = self.exchange()
+        args = dict(robot=TWO_ARMS, base=Pose())
+        assert two_arms.valid_hand_path(world, hand=GIVER, start=TUCK, goal=give, **args)
+        v = two_arms.valid_hand_path_beside(world, other=GIVER, other_pose=give, hand=RECEIVER, start=TUCK,
+                                            goal=take, **args)
+        assert v, v.reason
+        # Into the giver's grip: blocked by the giving arm held out, free with it tucked.
+        same = obj * side_grasp(math.pi / 2, z=-0.05) * Pose.from_axis_angle((0, 0, 1), math.pi)
+        v = two_arms.valid_hand_path_beside(world, other=GIVER, other_pose=give, hand=RECEIVER, start=TUCK,
+                                            goal=same, **args)
+        assert not v and "collides" in v.reason
+        assert two_arms.valid_hand_path(world, hand=RECEIVER, start=TUCK, goal=same, **args)
 
     # -- paths --------------------------------------------------------------------------
     def test_base_path_through_free_space_holds(self, backend, world, front):

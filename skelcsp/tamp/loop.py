@@ -331,7 +331,8 @@ def culprit(found: Blame, scene: Scene, mapping: LoadedMapping,
     way. Not counted: the blamed step's own arguments, and every object an earlier step
     moved (its YAML action deletes the object's ``objectAt``: it no longer stands at its
     start). Reasons are counted as the blame lists them (``"12x placeableHandPose:
-    robot/panda_hand collides with board"``). None when no other movable object is named."""
+    robot/panda_hand collides with board"``). The name is lowercased, as PDDL's are; None
+    when no other movable object is named."""
     own = {a.lower() for a in actions[found.step - 1][1]}
     for name, args in actions[:found.step - 1]:
         loaded = mapping.actions[name.lower()]
@@ -341,7 +342,7 @@ def culprit(found: Blame, scene: Scene, mapping: LoadedMapping,
                 src = loaded.sources.get(eff.args[0])
                 if src is not None and src.kind == "param":
                     own.add(args[src.index].lower())
-    words = {o.lower(): o for o in scene.objects if o.lower() not in own}
+    words = {o.lower() for o in scene.objects} - own
     counts: Counter = Counter()
     for line in found.reasons:
         m = _COUNTED.match(line)

@@ -78,7 +78,7 @@ class ActionMapping(_Strict):
             texts = (texts,) if isinstance(texts, str) else tuple(texts)
             for text in texts:
                 if not isinstance(text, str) or not _FACTS.match(text):
-                    raise ValueError(f"{key}: expected PDDL facts such as '(blocked-placement ?o ?p)', "
+                    raise ValueError(f"{key}: expected a PDDL fact such as '(blocked-placement ?o ?p)' (or several), "
                                      f"got {text!r}")
             out[key] = texts
         return out
@@ -255,7 +255,8 @@ def _load_action(name: str, am: ActionMapping, domain: LoadedDomain, located: Lo
             else:
                 problems.append(located.problem(
                     where, f"{schema_name}'s {pname} is a {ptype}, and the PDDL actions have no poses: write "
-                    f"`current`, `new <Name>`{' or `initial <parameter>`' if ptype == 'object_pose' else ''}"))
+                    + ("`current`, `new <Name>` or `initial <parameter>`" if ptype == "object_pose"
+                       else "`current` or `new <Name>`")))
         else:
             if not m.group(4):
                 problems.append(located.problem(where, f"{schema_name}'s {pname} is a {ptype}: "

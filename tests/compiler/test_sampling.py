@@ -174,3 +174,48 @@ def test_an_object_no_hand_can_hold_is_an_input_error_that_says_so(tmp_path):
         compile_with(scene_file(tmp_path, obj))
     messages = [(p.message, p.hint) for p in e.value.problems]
     assert any("Hgrasp" in m and "opening of 0.080 m" in h for m, h in messages)
+
+
+# -- beyond the paper: stacking and handing over ----------------------------------------------
+def test_stack_candidates_lie_on_the_top_of_the_support_in_its_frame():
+    from skelcsp.compiler._sampling import stack_grid
+    from skelcsp.schemas.scene import Grid
+
+    support, block = body(size=(0.1, 0.1, 0.1)), body(size=(0.05, 0.05, 0.1))
+    (centre,) = stack_grid(Grid(rows=1, columns=1, padding=0.0), support, "slab", block, "Oslab")
+    assert centre.anchor == "Oslab" and centre.note == "on slab"
+    assert centre.rel.xyz == pytest.approx((0.0, 0.0, 0.05 + 0.05 + 0.001))
+    grid = stack_grid(Grid(rows=2, columns=3, padding=0.0), support, "slab", block, "Oslab")
+    assert len(grid) == 6
+    assert max(abs(c.rel.xyz[0]) for c in grid) == pytest.approx(0.025)   # the block's edge on the top's
+    # A top too narrow for the block: its centre alone, for the check to refuse.
+    peg = body(size=(0.03, 0.03, 0.1))
+    assert [c.rel.xyz[:2] for c in stack_grid(Grid(rows=2, columns=2, padding=0.0), peg, "peg", block, "Opeg")] == [(0.0, 0.0)]
+
+
+def test_exchange_poses_lie_ahead_of_the_base_turned_about_the_vertical():
+    from skelcsp.compiler._sampling import exchange_poses
+    from skelcsp.schemas.scene import Handover
+
+    poses = exchange_poses(Handover(distances=(0.5,), offsets=(-0.1, 0.1), heights=(1.0,), turns=4), "Breach")
+    assert len(poses) == 8 and {c.anchor for c in poses} == {"Breach"}
+    assert {c.rel.xyz for c in poses} == {(0.5, -0.1, 1.0), (0.5, 0.1, 1.0)}
+    assert sorted(round(math.degrees(c.rel.yaw)) % 360 for c in poses[:4]) == [0, 90, 180, 270]
+
+
+def test_a_base_ring_around_a_placed_object_follows_it_on_the_floor():
+    from skelcsp.compiler._constraints import resolve
+    from skelcsp.compiler._sampling import PoseCandidate, base_ring
+    from skelcsp.schemas.geometry import Pose
+    from skelcsp.schemas.scene import Ring
+
+    ring = base_ring(Ring(distances=(0.6,), angles=4), (0.0, 0.0), "box2", "Ostack")
+    placed = PoseCandidate("object_pose", Pose.from_xy_yaw(1.0, 0.5, math.pi / 2, z=0.75))
+
+    class Model:
+        constants = {}
+
+    pose = resolve("B", {"B": ring[0], "Ostack": placed}, Model())
+    # On the floor 0.6 m from the object along its own x axis (turned to world +y), facing it.
+    assert pose.xyz == pytest.approx((1.0, 1.1, 0.0), abs=1e-6)
+    assert pose.yaw == pytest.approx(-math.pi / 2, abs=1e-6)

@@ -159,3 +159,19 @@ def test_misspelt_initial_reference_is_explained(tmp_path):
     with pytest.raises(InputError) as e:
         compile_skeleton(path)
     assert any("Bint" in p.message for p in problems(e))
+
+
+def test_only_state_preconditions_are_negated_and_a_negated_one_binds_nothing(tmp_path):
+    base = DOMAIN.replace("catalogue: predicates.yaml", f"catalogue: {builtin('predicates.yaml')}")
+    path = write(tmp_path, "domain.yaml", base.replace("- reachableBasePose(robot", "- not reachableBasePose(robot", 1))
+    with pytest.raises(InputError) as e:
+        load_domain(path)
+    (p,) = problems(e)
+    assert "only a state precondition can be negated" in p.message and p.line is not None
+    # `above` in `not stackedOn(above, obj)` matches anything: a pose precondition may not use it.
+    path = write(tmp_path, "domain.yaml", base.replace("      - handAt(hand, handPose0)\n      - graspableHandPose(robot, hand, obj, objLoc, baseLoc, handPose2)",
+                                                       "      - handAt(hand, handPose0)\n      - graspableHandPose(robot, hand, above, objLoc, baseLoc, handPose2)", 1))
+    with pytest.raises(InputError) as e:
+        load_domain(path)
+    assert any("'above' is neither a parameter nor bound" in p.message for p in problems(e))
+
