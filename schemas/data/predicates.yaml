@@ -130,7 +130,7 @@ predicates:
     kind: pose
     cost: expensive
     args: {robot: robot, hand: hand, obj: object, obj_pose: object_pose, base: base_pose, hand_pose: hand_pose}
-    hook: graspable_hand_pose
+    hook: graspable_hand_pose      # the receiver alone, its giver's arm left out
     samples: {arg: hand_pose, sampler: grasp, around: obj_pose}
     description: The hand at the pose can close on the object held out at the exchange pose (the giving arm left out); IK exists at the base.
   givingHandPose:
