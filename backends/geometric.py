@@ -280,6 +280,34 @@ class GeometricBackend:
             return None, Verdict.fail(f"{hand} holds {h.obj}, not {obj}")
         return h, None
 
+    def _holds_at(self, world: World, hand: str, obj: str, hand_pose: Pose, obj_pose: Pose,
+                  where: str) -> Verdict:
+        """``hand`` holds ``obj``, and with the grasp ``world`` says it holds it by, the
+        hand at ``hand_pose`` has the object at ``obj_pose`` (the ``where``: the
+        placement, the exchange pose)."""
+        h, bad = self._held(world, hand, obj)
+        if bad is not None:
+            return bad
+        off, ang = (hand_pose * h.grasp.inverse()).distance(obj_pose)
+        tol = self.options.relation_tolerance
+        if off > tol or ang > tol:
+            return Verdict.fail(f"the grasp held puts {obj} {off:.3f} m / {math.degrees(ang):.1f}° "
+                                f"away from the {where} at this hand pose")
+        return Verdict.ok()
+
+    def _fits_fingers(self, robot: str, hand: str, obj: str, obj_pose: Pose, hand_pose: Pose,
+                      whose: str = "the") -> Verdict:
+        """``obj`` at ``obj_pose`` is no wider than ``hand``'s opening across its fingers
+        at ``hand_pose``, and lies between them (``whose`` names the fingers in reasons)."""
+        body = self._body(obj)
+        opening = self.robots[robot].hands[hand].opening
+        width = shapes.width_across(body, obj_pose, hand_pose.rotation()[:, 1])
+        if width > opening + 1e-9:
+            return Verdict.fail(f"{obj} is {width:.3f} m wide across {whose} fingers > opening {opening:.3f} m")
+        if not shapes.between_fingers(body, obj_pose, hand_pose):
+            return Verdict.fail(f"{obj} is not between {whose} fingers at the hand pose")
+        return Verdict.ok()
+
     # -- pose constraints -----------------------------------------------------------------
     def reachable_base_pose(self, world: World, *, robot: str, obj: str, obj_pose: Pose, base: Pose) -> Verdict:
         """At ``base`` (arms tucked, carrying what it holds) the robot collides with
@@ -323,13 +351,9 @@ class GeometricBackend:
         """The object fits the open gripper and lies between the fingers at
         ``hand_pose``; IK reaches it from ``base``; nothing collides (the target object
         included)."""
-        body = self._body(obj)
-        opening = self.robots[robot].hands[hand].opening
-        width = shapes.width_across(body, obj_pose, hand_pose.rotation()[:, 1])
-        if width > opening + 1e-9:
-            return Verdict.fail(f"{obj} is {width:.3f} m wide across the fingers > opening {opening:.3f} m")
-        if not shapes.between_fingers(body, obj_pose, hand_pose):
-            return Verdict.fail(f"{obj} is not between the fingers at the hand pose")
+        fits = self._fits_fingers(robot, hand, obj, obj_pose, hand_pose)
+        if not fits:
+            return fits
         return self._reach_clear(world, robot, hand, base, hand_pose, objects={obj: obj_pose},
                                  held=[h for h in world.held if h.obj != obj])
 
@@ -438,14 +462,9 @@ class GeometricBackend:
         ``hand_pose`` puts the object at ``obj_pose``; IK reaches it from ``base``;
         nothing collides while carrying."""
         self._body(obj)
-        h, bad = self._held(world, hand, obj)
-        if bad is not None:
-            return bad
-        off, ang = (hand_pose * h.grasp.inverse()).distance(obj_pose)
-        tol = self.options.relation_tolerance
-        if off > tol or ang > tol:
-            return Verdict.fail(f"the grasp held puts {obj} {off:.3f} m / {math.degrees(ang):.1f}° "
-                                f"away from the placement at this hand pose")
+        held = self._holds_at(world, hand, obj, hand_pose, obj_pose, "placement")
+        if not held:
+            return held
         return self._reach_clear(world, robot, hand, base, hand_pose)
 
     def lowerable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
@@ -491,23 +510,15 @@ class GeometricBackend:
         fingers and lies between them at ``take``; IK reaches both hand poses from
         ``base``, and with both arms there nothing collides (the two arms included; only
         the giving hand's fingers touch ``obj``)."""
-        body = self._body(obj)
+        self._body(obj)
         if receiver == hand:
             return Verdict.fail(f"{hand} cannot hand {obj} to itself")
-        h, bad = self._held(world, hand, obj)
-        if bad is not None:
-            return bad
-        off, ang = (hand_pose * h.grasp.inverse()).distance(obj_pose)
-        tol = self.options.relation_tolerance
-        if off > tol or ang > tol:
-            return Verdict.fail(f"the grasp held puts {obj} {off:.3f} m / {math.degrees(ang):.1f}° "
-                                f"away from the exchange pose at this hand pose")
-        opening = self.robots[robot].hands[receiver].opening
-        width = shapes.width_across(body, obj_pose, take.rotation()[:, 1])
-        if width > opening + 1e-9:
-            return Verdict.fail(f"{obj} is {width:.3f} m wide across {receiver}'s fingers > opening {opening:.3f} m")
-        if not shapes.between_fingers(body, obj_pose, take):
-            return Verdict.fail(f"{obj} is not between {receiver}'s fingers at its hand pose")
+        held = self._holds_at(world, hand, obj, hand_pose, obj_pose, "exchange pose")
+        if not held:
+            return held
+        fits = self._fits_fingers(robot, receiver, obj, obj_pose, take, f"{receiver}'s")
+        if not fits:
+            return fits
         arms = {}
         for which, pose in ((hand, hand_pose), (receiver, take)):
             q = self._ik.solve(robot, which, base, pose)
@@ -515,7 +526,8 @@ class GeometricBackend:
                 return Verdict.fail(f"no IK solution for {which} ({self.options.ik_restarts} restarts)")
             arms[which] = q
         attached = self.stage(world, robot, base, arms)
-        return self._clear(robot, attached)
+        clear = self._clear(robot, attached)
+        return Verdict.ok(configuration=arms[hand]) if clear else Verdict.fail(clear.reason, configuration=arms[hand])
 
     # -- path constraints -----------------------------------------------------------------
     def _validity(self, robot: str, place, attached, ends_ok, moving_self: bool = True):

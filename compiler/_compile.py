@@ -64,6 +64,14 @@ class ConstraintSpec:
     scope: tuple[str, ...] = ()        # own + anchors + world references (what it reads)
 
     @property
+    def hand(self) -> str | None:
+        """The hand the precondition is about: its task argument named ``hand``, as the
+        catalogue names it (another hand argument, a receiver or the other arm of a
+        hand-over, has a name of its own); None without one."""
+        found = self.args.get("hand")
+        return found[1] if found is not None and found[0] == "task" else None
+
+    @property
     def label(self) -> str:
         refs = [v for k, v in self.args.values() if k == "ref"]
         return f"{self.predicate}({', '.join(refs)}) [step {self.step + 1}]"
@@ -393,7 +401,7 @@ class _Builder:
 
     def _opening(self, c: ConstraintSpec) -> float | None:
         """The opening of the hand a grasp-derived pose is sampled for (None: no hand argument)."""
-        robot, hand = self._task_arg(c, "robot"), self._task_arg(c, "hand")
+        robot, hand = self._task_arg(c, "robot"), c.hand or self._task_arg(c, "hand")
         if hand is None:
             return None
         descs = [self.robots[robot]] if robot in self.robots else list(self.robots.values())

@@ -241,7 +241,7 @@ def build_trajectories(compiled, solution: dict, memo, backend, *,
         types = catalogue[spec.predicate].args
         args = constraint.arguments(solution)
         task = {types[k]: v for k, (kind, v) in spec.args.items() if kind == "task"}
-        hand = task.get("hand")
+        hand = spec.hand or task.get("hand")
         robot = task.get("robot") or _owner(model.robots, hand, None)
         desc = model.robots[robot]
         world = constraint.world(solution)
@@ -285,6 +285,8 @@ def hand_configurations(compiled, solution: dict, memo) -> dict[str, dict]:
         hand_arg = entry.samples.arg if entry.samples is not None else None
         base_arg = next((k for k in refs if types[k] == "base_pose"), None)
         task = {types[k]: v for k, (kind, v) in spec.args.items() if kind == "task"}
+        if spec.hand is not None:
+            task["hand"] = spec.hand
         if hand_arg not in refs or types[hand_arg] != "hand_pose" or base_arg is None or "hand" not in task:
             continue
         var = refs[hand_arg]

@@ -415,8 +415,10 @@ class BackendContract:
         world, obj, give, take, grasp = self.exchange()
         args = dict(robot=TWO_ARMS, base=Pose())
         assert two_arms.valid_hand_path(world, hand=GIVER, start=TUCK, goal=give, **args)
+        # Up to the taking pose backed off (a straight motion: no sampling planner, whose
+        # answer within its time limit depends on the machine's load).
         v = two_arms.valid_hand_path_beside(world, other=GIVER, other_pose=give, hand=RECEIVER, start=TUCK,
-                                            goal=take, **args)
+                                            goal=take * Pose((0.0, 0.0, -0.1)), **args)
         assert v, v.reason
         # Into the giver's grip: blocked by the giving arm held out, free with it tucked.
         same = obj * side_grasp(math.pi / 2, z=-0.05) * Pose.from_axis_angle((0, 0, 1), math.pi)

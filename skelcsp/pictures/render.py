@@ -174,6 +174,8 @@ def keyframes(compiled, poses: dict) -> list[Keyframe]:
     for spec in model.constraints:
         types = _arg_types(compiled, spec)
         task = {types[k]: v for k, (kind, v) in spec.args.items() if kind == "task"}
+        if spec.hand is not None:
+            task["hand"] = spec.hand
         refs = [(k, v) for k, (kind, v) in spec.args.items() if kind == "ref"]
         prev = frames[-1]
         robot = task.get("robot") or (_owner(compiled, task["hand"]) if "hand" in task else None)

@@ -4,9 +4,8 @@ moves the cartons before the cans behind them (docs/planning.md)."""
 
 import pytest
 
-pytest.importorskip("unified_planning")
-pytest.importorskip("up_fast_downward")
-pytest.importorskip("pybullet")
+for needed in ("unified_planning", "up_fast_downward", "pybullet"):
+    pytest.importorskip(needed)
 
 from skelcsp.schemas.load import builtin  # noqa: E402
 from skelcsp.schemas.scene import Scene  # noqa: E402
