@@ -93,7 +93,12 @@ def test_without_the_regrasp_the_reason_names_the_grasp_held():
     result = check("regrasp-none.yaml", "regrasp-scene.yaml")
     assert result.status == "infeasible"
     assert "Hgrasp=top " in result.reason and "placeableHandPose" in result.reason
-    assert any("collides with roof" in d for d in result.details)
+    # The one place pose that matches the top grasp fails on geometry (which part of the
+    # shelf stops it depends on the base pose the explanation is given at); the others
+    # do not match the grasp held.
+    assert any("collides with roof" in d or "no IK solution" in d for d in result.details)
+    assert all("collides with roof" in d or "no IK solution" in d or "the grasp held puts" in d
+               for d in result.details if d.startswith(("1x", "2x", "3x")))
 
 
 # -- handing over ----------------------------------------------------------------------------
