@@ -157,10 +157,16 @@ class Handover(_Strict):
     (x forward, y left, on the floor), ``distances`` ahead x ``offsets`` sideways x
     ``heights`` above the floor x ``turns`` yaws of the object spread over a full turn."""
 
-    distances: tuple[float, ...] = Field(min_length=1)
-    offsets: tuple[float, ...] = Field((0.0,), min_length=1)
-    heights: tuple[float, ...] = Field(min_length=1)
-    turns: int = Field(4, ge=1)
+    distances: tuple[Annotated[float, Field(ge=0, le=MAX_RING_DISTANCE)], ...] = Field(
+        min_length=1, max_length=MAX_OFFSETS)
+    offsets: tuple[Annotated[float, Field(ge=-MAX_RING_DISTANCE, le=MAX_RING_DISTANCE)], ...] = Field(
+        (0.0,), min_length=1, max_length=MAX_OFFSETS)
+    heights: tuple[Annotated[float, Field(gt=0, le=WORLD_HEIGHT)], ...] = Field(
+        min_length=1, max_length=MAX_OFFSETS)
+    turns: int = Field(4, ge=1, le=MAX_RING_ANGLES)
+
+    def count(self) -> int:
+        return len(self.distances) * len(self.offsets) * len(self.heights) * self.turns
 
 
 class Sampling(_Strict):
@@ -195,7 +201,8 @@ class Sampling(_Strict):
         grasps = (grasp or self.resolved("grasp")).count()
         counts = {"base_reach": self.resolved("base_reach").count(), "base_place": self.resolved("base_place").count(),
                   "placement": self.resolved("placement").rows * self.resolved("placement").columns,
-                  "grasp": grasps}
+                  "stack": self.resolved("stack").rows * self.resolved("stack").columns,
+                  "handover": self.resolved("handover").count(), "grasp": grasps}
         for sampler, extra in (("pregrasp", "distances"), ("retract", "distances"),
                                ("postgrasp", "heights"), ("lower", "heights")):
             counts[sampler] = grasps * len(getattr(self.resolved(sampler), extra))

@@ -1,11 +1,9 @@
 ; The sorting benchmark problem in clutter (Lagriffoul et al. 2018), scene
 ; schemas/data/examples/sorting.yaml: two red and two blue cans from table01, the reds to
 ; table02 and the blues to table03; a grey carton stands in front of each red can.
-; The clutter is stated: the obstructs/blocked facts the loop would learn from a failed
-; pick of a red can. Left to learning, the first plan sorts the blue cans first and fails
-; at step 10, and proving a 16-step skeleton infeasible by search takes minutes
-; (docs/planning.md); learning from a failure at its first steps is cheap
-; (nonmonotonic.pddl).
+; The clutter is stated: the obstructs/blocked facts a failed pick of a red can teaches.
+; sorting-unknown.pddl leaves them out for the loop to find, at the price of two failed
+; 16-step plans.
 (define (problem sorting)
   (:domain rearrange)
   (:objects
