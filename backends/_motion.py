@@ -4,18 +4,22 @@ Both planners follow the same recipe:
 
 1. The straight motion from start to goal is checked densely first, then any waypoint
    shortcuts the caller offers (through a natural arm pose, along a straight line of the
-   hand). They need no random numbers at all, and most motions pass one of them.
+   hand, a path on the floor map). They need no random numbers at all, and most motions
+   pass one of them.
 2. Otherwise OMPL's RRT-Connect plans with the *planning* validity function (the backend
    gives it a clearance margin) at a coarse resolution, without simplification: only
    feasibility is asked, and the simplifier costs more than planning (figures in
    docs/backends.md).
 3. The returned path is interpolated at a fine resolution and every state re-checked with
-   the *dense* validity function (contact only): checking at the planner's resolution
-   misses grazes of a few millimetres (docs/backends.md). A path that fails the
-   re-check is planned again while time remains.
+   the *dense* validity function: checking at the planner's resolution misses grazes of a
+   few millimetres (docs/backends.md). A path that fails the re-check is planned again
+   while the budget lasts.
 
-OMPL objects are created inside the functions and dropped on return: at module level
-they would outlive the interpreter's teardown and nanobind would print leak warnings.
+Budget: OMPL is stopped by a count, never by the clock. ``budget`` is the number of
+states OMPL may check (validity calls) in one query, summed over its plans; a
+:class:`ompl.base.PlannerTerminationCondition` reads the count, which the validity
+callback keeps. The same query then does the same work on an idle and on a saturated
+machine, and "no path" means "none within N states checked", which the reason says.
 
 Random numbers and determinism
 ------------------------------
@@ -30,10 +34,10 @@ process fixes OMPL's seed from the backend's seed, so two processes started with
 same seed that ask the same queries in the same order (the solver is deterministic) get
 the same paths and verdicts. The seed is handed to OMPL just before the process's first
 OMPL object is made, and OMPL is imported only then: a check whose motions all pass
-step 1 never loads it. Within a process, a path verdict can still depend on how
-many plans came before it; step 1 makes most verdicts independent of that, and the
-timeout is set far above typical planning times (tens of ms) so that a feasible query
-is found whatever seeds its planner gets.
+step 1 never loads it. The budget is counted, so this holds on any machine load. Within
+a process, a verdict that needed OMPL can still depend on how many plans came before it;
+step 1 makes most verdicts independent of that, and the default budget lies far above
+what feasible queries take, so that one is found whatever seeds its planner gets.
 """
 
 from __future__ import annotations
@@ -48,7 +52,7 @@ from typing import Callable, Sequence
 from skelcsp.schemas.geometry import wrap_angle
 
 __all__ = ["PlanResult", "seed_process", "plan_se2", "plan_joints", "stable_seed",
-           "interpolate_se2", "interpolate_joints"]
+           "interpolate_se2", "interpolate_joints", "all_valid", "first_shortcut"]
 
 State = tuple[float, ...]
 Validity = Callable[[State], bool]
@@ -65,8 +69,9 @@ class PlanResult:
 
     path: tuple[State, ...] | None
     reason: str = ""
-    direct: bool = False      # True when the straight motion was valid
+    direct: bool = False      # True when no OMPL plan was needed (straight motion, shortcut)
     attempts: int = 0         # OMPL solves run
+    checked: int = 0          # states OMPL checked, against the budget
     seconds: float = 0.0
 
     @property
@@ -145,19 +150,29 @@ def _bisection_order(n: int) -> tuple[int, ...]:
     return tuple(order)
 
 
-def _all_valid(states: Sequence[State], valid: Validity) -> bool:
+def all_valid(states: Sequence[State], valid: Validity) -> bool:
+    """Whether every state is valid, checked coarse to fine (a blocked motion fails early)."""
     return all(valid(states[i]) for i in _bisection_order(len(states)))
 
 
 def _plan(space, to_state, from_state, valid: Validity, start: State, goal: State,
-          resolution: float, timeout: float):
-    """One RRT-Connect solve; the raw path (list of states) or None."""
+          resolution: float, budget: int) -> tuple[list[State] | None, int]:
+    """One RRT-Connect solve stopped after ``budget`` validity calls: the raw path (list
+    of states) or None, and the number of states checked."""
+    import ompl.base as ob
     import ompl.geometric as og
     import ompl.util as ou
 
     ou.setLogLevel(ou.LOG_WARN)
+    checked = 0
+
+    def check(s) -> bool:
+        nonlocal checked
+        checked += 1
+        return bool(valid(from_state(s)))
+
     ss = og.SimpleSetup(space)
-    ss.setStateValidityChecker(lambda s: bool(valid(from_state(s))))
+    ss.setStateValidityChecker(check)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(resolution)
     ss.setPlanner(og.RRTConnect(si))
@@ -165,11 +180,13 @@ def _plan(space, to_state, from_state, valid: Validity, start: State, goal: Stat
     to_state(s, start)
     to_state(g, goal)
     ss.setStartAndGoalStates(s, g)
-    ss.solve(timeout)
+    # Read by the planner between its iterations: a query may overrun by the states of
+    # one extension, the same ones every run.
+    ss.solve(ob.PlannerTerminationCondition(lambda: checked >= budget))
     if not ss.haveExactSolutionPath():
-        return None
+        return None, checked
     path = ss.getSolutionPath()
-    return [from_state(path.getState(i)) for i in range(path.getStateCount())]
+    return [from_state(path.getState(i)) for i in range(path.getStateCount())], checked
 
 
 def _chain(states: Sequence[State], densify) -> list[State]:
@@ -179,51 +196,56 @@ def _chain(states: Sequence[State], densify) -> list[State]:
     return dense
 
 
-def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
-         timeout, attempts, shortcuts=()) -> PlanResult:
-    """Plan: straight motion, shortcuts, then RRT-Connect on ``make_space()`` (its state
-    space and validity resolution; made only if it comes to that)."""
-    t0 = time.perf_counter()
-    if _all_valid(densify(start, goal), dense_valid):
-        return PlanResult((start, goal), direct=True, seconds=time.perf_counter() - t0)
-    # Candidate paths through given waypoints, also deterministic; a callable is asked
-    # for its waypoints only now (it may cost IK), and None means it has none.
+def first_shortcut(start: State, goal: State, shortcuts, densify, dense_valid: Validity) -> tuple[State, ...] | None:
+    """The first of ``shortcuts`` (waypoint lists, or callables returning one or None)
+    whose path from ``start`` to ``goal`` passes the dense check, as its states."""
     for via in shortcuts:
+        # A callable is asked for its waypoints only now (it may cost IK).
         if callable(via):
             via = via()
             if via is None:
                 continue
         states = [start, *via, goal]
-        if _all_valid(_chain(states, densify), dense_valid):
-            return PlanResult(tuple(states), direct=True, seconds=time.perf_counter() - t0)
-    grazes = 0
-    tries = 0
+        if all_valid(_chain(states, densify), dense_valid):
+            return tuple(states)
+    return None
+
+
+def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
+         budget, attempts, shortcuts=(), straight=True) -> PlanResult:
+    """Plan: straight motion, shortcuts, then RRT-Connect on ``make_space()`` (its state
+    space and validity resolution; made only if it comes to that)."""
+    t0 = time.perf_counter()
+    if straight and all_valid(densify(start, goal), dense_valid):
+        return PlanResult((start, goal), direct=True, seconds=time.perf_counter() - t0)
+    # Candidate paths through given waypoints, also deterministic.
+    found = first_shortcut(start, goal, shortcuts, densify, dense_valid)
+    if found is not None:
+        return PlanResult(found, direct=True, seconds=time.perf_counter() - t0)
+    grazes = tries = checked = 0
     space = resolution = None
-    while tries < attempts:
-        left = timeout - (time.perf_counter() - t0)
-        if left <= 0.0:
-            break
+    while tries < attempts and checked < budget:
         tries += 1
         if space is None:
             space, resolution = make_space()
-        raw = _plan(space, to_state, from_state, valid, start, goal, resolution, left)
+        raw, n = _plan(space, to_state, from_state, valid, start, goal, resolution, budget - checked)
+        checked += n
         if raw is None:
             break
-        if _all_valid(_chain(raw, densify), dense_valid):
-            return PlanResult(tuple(raw), attempts=tries, seconds=time.perf_counter() - t0)
+        if all_valid(_chain(raw, densify), dense_valid):
+            return PlanResult(tuple(raw), attempts=tries, checked=checked, seconds=time.perf_counter() - t0)
         grazes += 1
-    spent = time.perf_counter() - t0
     if grazes:
         reason = f"every path found grazed an obstacle on dense re-check ({grazes} tries)"
     else:
-        reason = f"no path found in {timeout:.1f} s"
-    return PlanResult(None, reason, attempts=tries, seconds=spent)
+        reason = f"no path within a budget of {budget} states checked"
+    return PlanResult(None, reason, attempts=tries, checked=checked, seconds=time.perf_counter() - t0)
 
 
 def plan_se2(valid: Validity, start: State, goal: State,
-             bounds: tuple[float, float, float, float], *, timeout: float = 1.0,
+             bounds: tuple[float, float, float, float], *, budget: int = 10000,
              dense_valid: Validity | None = None, step: float = 0.02, dense_step: float = 0.01,
-             radius: float = 0.5, attempts: int = 3, shortcuts=()) -> PlanResult:
+             radius: float = 0.5, attempts: int = 3, shortcuts=(), straight: bool = True) -> PlanResult:
     """A path of (x, y, yaw) states from ``start`` to ``goal`` inside ``bounds``
     (xmin, xmax, ymin, ymax).
 
@@ -231,7 +253,8 @@ def plan_se2(valid: Validity, start: State, goal: State,
     a yaw change counting ``radius`` metres per radian); ``dense_valid`` (default
     ``valid``) re-checks the result every ``dense_step``. ``shortcuts`` are waypoint
     lists (or callables returning one, or None) tried, densely checked, after the
-    straight motion and before OMPL.
+    straight motion and before OMPL, which checks at most ``budget`` states.
+    ``straight=False`` skips the straight motion (the caller has tried it).
     """
     dense_valid = dense_valid or valid
     # OMPL's SE(2) yaw lies in [-pi, pi): a goal at pi is out of bounds and skipped.
@@ -261,11 +284,11 @@ def plan_se2(valid: Validity, start: State, goal: State,
         return interpolate_se2(a, b, dense_step, radius)
 
     return _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
-                timeout, attempts, shortcuts)
+                budget, attempts, shortcuts, straight)
 
 
 def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tuple[float, float]],
-                *, timeout: float = 1.0, dense_valid: Validity | None = None, step: float = 0.05,
+                *, budget: int = 10000, dense_valid: Validity | None = None, step: float = 0.05,
                 dense_step: float = 0.01, attempts: int = 3, shortcuts=()) -> PlanResult:
     """A path of joint configurations from ``start`` to ``goal`` inside ``limits``.
 
@@ -298,4 +321,4 @@ def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tup
         return interpolate_joints(a, b, dense_step)
 
     return _run(make_space, to_state, from_state, valid, dense_valid, tuple(start), tuple(goal), densify,
-                timeout, attempts, shortcuts)
+                budget, attempts, shortcuts)

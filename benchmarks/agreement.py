@@ -347,7 +347,7 @@ _CATEGORIES = [
     ("IK", ("no IK",)),
     ("gripper", ("wide across the fingers", "not between the fingers")),
     ("support", ("tilted", "sinks", "overhangs", "does not rest")),
-    ("path", ("no path found", "grazed")),
+    ("path", ("no path within", "not connected", "grazed")),
     ("collision", ("collides",)),
 ]
 

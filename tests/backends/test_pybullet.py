@@ -67,7 +67,7 @@ def test_planning_leaves_no_nanobind_leak_and_no_ompl_chatter():
     code = textwrap.dedent("""
         from skelcsp.backends import _motion as p
         r = p.plan_joints(lambda q: not (abs(q[0]) < 0.2 and q[1] < 0.5), (-1.0, 0.0), (1.0, 0.0),
-                          [(-2.0, 2.0), (-2.0, 2.0)], timeout=1.0)
+                          [(-2.0, 2.0), (-2.0, 2.0)], budget=5000)
         print(r.found)
     """)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
@@ -77,8 +77,8 @@ def test_planning_leaves_no_nanobind_leak_and_no_ompl_chatter():
 
 
 def test_unknown_options_are_refused():
-    with pytest.raises(TypeError, match="path_timeout"):
-        PyBulletBackend(contract_scene(), {ROBOT: load_robot("mobile-panda")}, path_timout=1.0)
+    with pytest.raises(TypeError, match="path_budget"):
+        PyBulletBackend(contract_scene(), {ROBOT: load_robot("mobile-panda")}, path_budgte=100)
 
 
 # -- the OMPL helpers ---------------------------------------------------------------------
@@ -101,21 +101,29 @@ def test_shortcut_waypoints_are_tried_before_ompl():
 
 
 def test_ompl_finds_the_gap_and_every_state_of_the_result_is_valid():
-    r = planning.plan_joints(_slot, (-1.0, 0.0), (1.0, 0.0), LIMITS, timeout=2.0)
-    assert r.found and not r.direct and r.attempts >= 1
+    r = planning.plan_joints(_slot, (-1.0, 0.0), (1.0, 0.0), LIMITS, budget=20000)
+    assert r.found and not r.direct and r.attempts >= 1 and 0 < r.checked <= 20000
     for a, b in zip(r.path, r.path[1:]):
         assert all(_slot(s) for s in planning.interpolate_joints(a, b, 0.005))
 
 
-def test_no_path_through_a_closed_wall():
-    r = planning.plan_joints(lambda q: abs(q[0]) >= 0.2, (-1.0, 0.0), (1.0, 0.0), LIMITS, timeout=0.3)
-    assert not r.found and r.reason == "no path found in 0.3 s"
+def test_no_path_through_a_closed_wall_within_the_counted_budget():
+    calls = []
+
+    def wall(q):
+        calls.append(q)
+        return abs(q[0]) >= 0.2
+
+    r = planning.plan_joints(wall, (-1.0, 0.0), (1.0, 0.0), LIMITS, budget=300)
+    assert not r.found and r.reason == "no path within a budget of 300 states checked"
+    # The budget is the count of states OMPL checked; it stops within one extension.
+    assert 300 <= r.checked < 400 and len(calls) >= r.checked
 
 
 def test_dense_recheck_rejects_grazes():
     # The planner's check accepts everything; the dense check (every 0.01) forbids a band
     # 3 cm wide that every path must cross: each solution is rejected.
-    r = planning.plan_joints(lambda q: True, (-1.0, 0.0), (1.0, 0.0), LIMITS, timeout=0.5,
+    r = planning.plan_joints(lambda q: True, (-1.0, 0.0), (1.0, 0.0), LIMITS, budget=5000,
                              dense_valid=lambda q: abs(q[0]) > 0.015, attempts=2)
     assert not r.found and "grazed" in r.reason
 
