@@ -1,5 +1,6 @@
 """What the path constraints hand the planner (:mod:`skelcsp.backends._motion`): the two
-validity functions of a motion, and the waypoint shortcuts tried before OMPL.
+validity functions of a motion, the waypoint shortcuts tried before OMPL, and the
+outlines a floor map (:mod:`skelcsp.backends._floor`) is built from.
 """
 
 from __future__ import annotations
@@ -7,35 +8,47 @@ from __future__ import annotations
 import math
 from typing import Callable, Iterable
 
-__all__ = ["validity", "base_vias", "pose_detours", "joint_detours"]
+import numpy as np
+
+from skelcsp.backends._floor import Outline, box_outline, points_outline
+from skelcsp.backends._shapes import boundary
+from skelcsp.backends.scene_model import plane_boxes
+from skelcsp.backends.simulator import Box
+from skelcsp.schemas.geometry import Pose
+from skelcsp.schemas.scene import Scene
+
+__all__ = ["validity", "base_vias", "pose_detours", "joint_detours", "scene_outlines", "box_outlines"]
 
 Pairs = list[tuple[str, str]]
 
 
 def validity(place: Callable, collide: Callable[[float], Pairs], ends_ok: Iterable[Pairs],
-             margin: float):
+             margin: float, dense_margin: float = 0.0):
     """Planning and dense validity functions for states that ``place(state)`` puts in the
     simulator; ``collide(margin)`` lists the pairs that matter closer than ``margin``.
 
-    The planning function keeps ``margin`` of clearance, except that pairs already within
-    it at an end of the motion (``ends_ok``) are tolerated down to contact: the motion has
-    to start and end there anyway (fingers just above a table at a grasp). The dense
-    function, for the re-check of a planned path, asks for contact only.
+    The planning function keeps ``margin`` of clearance, the dense one, for the re-check
+    of a planned path, ``dense_margin`` (contact only when 0). Pairs already within the
+    margin at an end of the motion (``ends_ok``) are tolerated down to contact by both:
+    the motion has to start and end there anyway (fingers just above a table at a grasp,
+    a base that starts near a wall).
     """
     tolerated = {p for pairs in ends_ok for p in pairs}
 
-    def dense(state) -> bool:
+    def keeps(state, m: float) -> bool:
         place(state)
-        return not collide(0.0)
-
-    def plan(state) -> bool:
-        place(state)
-        near = collide(margin)
+        near = collide(m)
         if not near:
             return True
-        if any(p not in tolerated for p in near):
+        if m <= 0.0 or any(p not in tolerated for p in near):
             return False
         return not collide(0.0)
+
+    def dense(state) -> bool:
+        return keeps(state, dense_margin)
+
+    def plan(state) -> bool:
+        return keeps(state, margin)
 
     return plan, dense
 
@@ -75,4 +88,34 @@ def joint_detours(a: tuple, b: tuple) -> list[list[tuple]]:
     for k in range(1, len(a)):
         out.append([tuple(b[:k]) + tuple(a[k:])])
         out.append([tuple(a[:k]) + tuple(b[k:])])
+    return out
+
+
+def scene_outlines(scene: Scene, objects: Iterable[tuple[str, Pose]]) -> list[Outline]:
+    """The floor outlines of a scene's fixed bodies (every plane's top and legs, every
+    obstacle) and of the movable ``objects`` resting at the given poses."""
+    out = []
+    for plane in scene.planes.values():
+        c, s = math.cos(plane.yaw), math.sin(plane.yaw)
+        for size, (x, y, z) in plane_boxes(plane):
+            out.append(box_outline(size, (plane.center[0] + c * x - s * y, plane.center[1] + s * x + c * y, z),
+                                   plane.yaw))
+    for name, body in scene.obstacles.items():
+        centre = scene.body_center(name)
+        if body.shape == "box":
+            out.append(box_outline(body.size, centre, body.yaw))
+        else:
+            out.append(points_outline(boundary(body, Pose(centre))))
+    for name, pose in objects:
+        out.append(points_outline(boundary(scene.objects[name], pose)))
+    return out
+
+
+def box_outlines(boxes: Iterable[Box], grow: float = 0.0) -> list[Outline]:
+    """Outlines of axis-aligned boxes (a simulator's bounding boxes), each grown by
+    ``grow`` on every side; never exact."""
+    out = []
+    for lo, hi in boxes:
+        x0, y0, x1, y1 = lo[0] - grow, lo[1] - grow, hi[0] + grow, hi[1] + grow
+        out.append(Outline(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]), (lo[2] - grow, hi[2] + grow)))
     return out

@@ -23,6 +23,9 @@ a default must be implemented. The optional capabilities are:
 * :meth:`Simulator.proximity` -- the clearance of some bodies and the depth of their
   contacts, for replaying trajectories; the default bisects :meth:`collisions`' margin
   and cannot measure depths.
+* :meth:`Simulator.bounding_boxes` -- world boxes around the collision shapes of named
+  bodies. :class:`GeometricBackend` decides most nodes of its floor maps from them
+  without a collision query; without it (the default answers None) every node is asked.
 
 Names: every collision body is named. Scene bodies keep their scene names (``table01``,
 ``object03``, ``box1``); robot links are ``"<robot>/<link>"`` (``"r1/panda_hand"``), a
@@ -42,10 +45,13 @@ from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
 
-__all__ = ["Simulator", "Config"]
+__all__ = ["Simulator", "Config", "Box"]
 
 #: An arm configuration: one value per arm joint, in the description's order.
 Config = tuple[float, ...]
+
+#: An axis-aligned box: (low corner, high corner), world x, y, z.
+Box = tuple[tuple[float, float, float], tuple[float, float, float]]
 
 
 @runtime_checkable
@@ -105,6 +111,14 @@ class Simulator(Protocol):
         in the end-effector frame): a held object riding with its hand, asked in a
         planner's inner loop. A simulator may do it without building Poses."""
         self.set_object_pose(name, self.end_effector(robot, hand) * rel)
+
+    def bounding_boxes(self, bodies: Sequence[str]) -> list[Box] | None:
+        """World axis-aligned boxes, as (low corner, high corner), that together contain
+        every collision shape of ``bodies`` (robot names count for all their links), as
+        they are now; None when the simulator cannot tell. Boxes may be loose, never
+        tight: a shape outside its box would make a floor map call a node free that is
+        not."""
+        return None
 
     @abstractmethod
     def collisions(self, bodies: Sequence[str] | None = None, margin: float = 0.0,

@@ -44,7 +44,7 @@ from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
 from skelcsp.backends.protocol import Proximity
 from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
 from skelcsp.backends.scene_model import parking_spot, plane_boxes
-from skelcsp.backends.simulator import Simulator
+from skelcsp.backends.simulator import Box, Simulator
 from skelcsp.schemas.errors import did_you_mean
 from skelcsp.schemas.geometry import Pose, quat_matrix, rotation_angle, wrap_angle
 from skelcsp.schemas.robot import RobotDescription
@@ -594,6 +594,20 @@ class DartSimulator(Simulator):
         """Names of the robot's collision bodies (``"<robot>/<link>"``)."""
         self._robot(robot)
         return sorted({self._units[i].name for i in self._owner_units.get(robot, ())})
+
+    def bounding_boxes(self, bodies: Sequence[str]) -> list[Box]:
+        """World axis-aligned boxes of the named bodies' collision shapes: each shape's
+        local bounding box, turned into the world."""
+        members = self._selection(bodies)
+        out = []
+        for unit, member in zip(self._units, members):
+            if not member:
+                continue
+            m = unit.shape_node.getWorldTransform().matrix()
+            extent = np.abs(m[:3, :3]) @ unit.half
+            centre = m[:3, :3] @ unit.center + m[:3, 3]
+            out.append((tuple(centre - extent), tuple(centre + extent)))
+        return out
 
     # -- collisions ------------------------------------------------------------------------
     def _selection(self, bodies: Sequence[str]) -> list[bool]:

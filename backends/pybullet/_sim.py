@@ -26,7 +26,7 @@ from skelcsp.backends.robot_files import missing_meshes, resolve_urdf
 from skelcsp.backends.protocol import Proximity
 from skelcsp.backends.robot_model import BASE_LINK, LinkTree, allowed_self_collisions
 from skelcsp.backends.scene_model import parking_spot, plane_boxes
-from skelcsp.backends.simulator import Simulator
+from skelcsp.backends.simulator import Box, Simulator
 from skelcsp.schemas.errors import did_you_mean
 from skelcsp.schemas.geometry import Pose, quat_matrix, rotation_vector, yaw_quat
 from skelcsp.schemas.robot import RobotDescription
@@ -674,6 +674,17 @@ class PyBulletSimulator(Simulator):
         (ua, la), (ub, lb) = keys[a], keys[b]
         points = pb.getClosestPoints(ua, ub, 0.0, linkIndexA=la, linkIndexB=lb, physicsClientId=cid)
         return max([0.0] + [-float(pt[8]) for pt in points])
+
+    def bounding_boxes(self, bodies: Sequence[str]) -> list[Box]:
+        """World axis-aligned boxes of the named bodies' links (``getAABB``, which
+        includes Bullet's contact margin: loose, as the protocol allows)."""
+        pb, cid = self._pb, self._client
+        whole, links = self._select(bodies)
+        out = []
+        for uid in sorted(whole):
+            out += [tuple(map(tuple, pb.getAABB(uid, link, physicsClientId=cid))) for link in self._links[uid]]
+        out += [tuple(map(tuple, pb.getAABB(uid, link, physicsClientId=cid))) for uid, link in sorted(links)]
+        return out
 
     def _aabb(self, uid: int):
         """Axis-aligned box around every link of a body."""

@@ -1,0 +1,469 @@
+"""The floor map: where one robot's base may stand, on a lattice of the floor, in one world state.
+
+A base path moves a rigid body: the robot with its arms in their travel configuration
+(tucked, or carrying) and what it holds. :class:`FloorMap` decides, for every node of a
+lattice -- x and y every ``resolution`` metres, the heading at ``headings`` equal steps
+-- whether the robot standing there keeps its clearance from everything, and labels the
+connected components of the free nodes (a node's neighbours are the 26 around it, the
+heading wrapping round). Two base poses whose nearby nodes lie in different components
+are *not connected at that resolution*: like a sampled domain, this is a proof over the
+discretisation, not over the continuum (a passage narrower than the lattice can resolve
+is missed), and the reason says so.
+
+Deciding a node costs a simulator check, and a map has about a million nodes, so most are
+decided from outlines first. Every robot part (the world box of each link, held object
+and base box, from :meth:`Simulator.bounding_boxes` at the base's origin, grown by the
+clearance) and every obstacle (a convex outline on the floor with the heights it spans)
+give, per heading, the convex set of base positions where the two could come within the
+clearance (their Minkowski difference). A node outside every such set is free without a
+check. A node inside the set of an *exact* pair -- the description's base box against a
+box obstacle at the same height, which the simulator models exactly -- is blocked
+without a check. The others are *unknown*, and only those reachable from free nodes are
+ever checked, by a flood from the free space inwards; an unknown node no flood reaches
+is enclosed by blocked ones and matters only if a query starts there, which floods it
+then.
+
+A path on the map is an A* search over the lattice between the nodes a query's start and
+goal attach to (by a straight, densely checked motion); the backend re-checks the path
+densely in the simulator, as every path, and falls back to OMPL when that fails.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections import deque
+from dataclasses import dataclass
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from skelcsp.schemas.geometry import wrap_angle
+
+__all__ = ["Outline", "FloorMap", "box_outline", "points_outline"]
+
+State = tuple[float, float, float]
+
+_UNKNOWN, _FREE, _BLOCKED = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Outline:
+    """A convex outline on the floor: counter-clockwise ``corners`` (n x 2, world x and
+    y), spanning heights ``z`` (low, high). ``exact`` says the body is exactly this prism
+    in the simulator (a box standing upright), so overlapping it is a collision."""
+
+    corners: np.ndarray
+    z: tuple[float, float]
+    exact: bool = False
+
+
+def box_outline(size: Sequence[float], center: Sequence[float], yaw: float, exact: bool = True) -> Outline:
+    """The outline of an upright box of ``size`` (x, y, z) centred at ``center`` (x, y, z),
+    turned by ``yaw``."""
+    hx, hy, hz = size[0] / 2, size[1] / 2, size[2] / 2
+    c, s = math.cos(yaw), math.sin(yaw)
+    corners = np.array([[center[0] + c * x - s * y, center[1] + s * x + c * y]
+                        for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))])
+    return Outline(corners, (center[2] - hz, center[2] + hz), exact)
+
+
+def points_outline(points: np.ndarray) -> Outline:
+    """The outline of a body through points of it (n x 3, world): their hull on the floor
+    and the heights they span; never exact."""
+    return Outline(_hull(points[:, :2]), (float(points[:, 2].min()), float(points[:, 2].max())))
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull of a few 2-D points, counter-clockwise (Andrew's monotone chain; cheaper
+    than importing Qhull for an object's corners)."""
+    pts = sorted(set(map(tuple, np.round(points, 9).tolist())))
+    if len(pts) <= 2:
+        return np.asarray(pts, float)
+
+    def half(seq):
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(reversed(pts))
+    return np.asarray(lower[:-1] + upper[:-1], float)
+
+
+def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    return a[0] <= b[1] and b[0] <= a[1]
+
+
+def _minkowski(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The Minkowski sum of two convex counter-clockwise polygons: their edges merged by
+    angle, from the lowest vertex of each (O(n + m))."""
+    def from_lowest(poly):
+        pts = [tuple(v) for v in poly]
+        i = min(range(len(pts)), key=lambda k: (pts[k][1], pts[k][0]))
+        pts = pts[i:] + pts[:i]
+        return pts + pts[:2]
+
+    a, b = from_lowest(p), from_lowest(q)
+    na, nb = len(a) - 2, len(b) - 2
+    out = []
+    i = j = 0
+    while i < na or j < nb:
+        out.append((a[i][0] + b[j][0], a[i][1] + b[j][1]))
+        cross = ((a[i + 1][0] - a[i][0]) * (b[j + 1][1] - b[j][1])
+                 - (a[i + 1][1] - a[i][1]) * (b[j + 1][0] - b[j][0]))
+        if cross >= 0 and i < na:
+            i += 1
+        if cross <= 0 and j < nb:
+            j += 1
+    return np.asarray(out, float)
+
+
+def _disc(radius: float, outside: bool) -> np.ndarray:
+    """A 16-gon inside a disc of ``radius`` (its corners on the circle), or around it."""
+    n = 16
+    rad = radius / math.cos(math.pi / n) if outside else radius
+    t = np.arange(n) * 2 * math.pi / n
+    return np.stack([rad * np.cos(t), rad * np.sin(t)], axis=1)
+
+
+def _fill(corners: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Which points (xs[:, None], ys[None, :]) lie in the convex counter-clockwise polygon
+    ``corners`` (its edges included): at each x, above every edge running rightwards
+    (the lower chain) and below every edge running leftwards (the upper chain)."""
+    x0, y0 = corners[:, 0], corners[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    dx = x1 - x0
+    slanted = np.abs(dx) > 1e-12
+    slope = np.where(slanted, (y1 - y0) / np.where(slanted, dx, 1.0), 0.0)
+    lines = y0[:, None] + (xs[None, :] - x0[:, None]) * slope[:, None]
+    right, left = slanted & (dx > 0), slanted & (dx < 0)
+    lo = lines[right].max(axis=0) if right.any() else np.full(len(xs), -np.inf)
+    hi = lines[left].min(axis=0) if left.any() else np.full(len(xs), np.inf)
+    eps = 1e-9
+    within = (xs >= x0.min() - eps) & (xs <= x0.max() + eps)
+    return within[:, None] & (ys[None, :] >= lo[:, None] - eps) & (ys[None, :] <= hi[:, None] + eps)
+
+
+class FloorMap:
+    """The free nodes of one robot's base in one world state (see the module docstring).
+
+    ``bounds`` (xmin, xmax, ymin, ymax) is the floor covered; ``check(state)`` says
+    whether the robot at (x, y, yaw) keeps ``clearance`` from everything (a simulator
+    query); ``parts`` are outlines containing the robot with its base at the origin,
+    heading zero, ``exact_parts`` the ones it is exactly (its base box); ``obstacles`` everything else's outlines; ``turn_radius`` converts a heading
+    change into metres for path lengths; ``heights`` is the robot's height range, for
+    :meth:`widest_way`.
+    """
+
+    def __init__(self, bounds: tuple[float, float, float, float], resolution: float, headings: int,
+                 clearance: float, check: Callable[[State], bool], parts: Iterable[Outline],
+                 obstacles: Iterable[Outline], exact_parts: Iterable[Outline] = (),
+                 turn_radius: float = 0.5, heights: tuple[float, float] = (0.0, math.inf)):
+        if resolution <= 0 or headings < 1:
+            raise ValueError("a floor map needs a positive resolution and at least one heading")
+        self.resolution = float(resolution)
+        self.headings = int(headings)
+        self.clearance = float(clearance)
+        self.heights = heights
+        self._check = check
+        self._turn = turn_radius * 2 * math.pi / self.headings
+        r = self.resolution
+        # Nodes on multiples of the resolution, so maps of one scene share their nodes.
+        self.x0 = math.floor(bounds[0] / r) * r
+        self.y0 = math.floor(bounds[2] / r) * r
+        self.nx = int(math.ceil((bounds[1] - self.x0) / r)) + 1
+        self.ny = int(math.ceil((bounds[3] - self.y0) / r)) + 1
+        self.xs = self.x0 + r * np.arange(self.nx)
+        self.ys = self.y0 + r * np.arange(self.ny)
+        self.yaws = [-math.pi + k * 2 * math.pi / self.headings for k in range(self.headings)]
+        self.obstacles = list(obstacles)
+        self.checks = 0
+        self.status = np.zeros((self.headings, self.nx, self.ny), np.int8)
+        self._outline_pass(list(parts), list(exact_parts))
+        self._flood(np.argwhere(self._frontier()))
+        self._labels: np.ndarray | None = None
+
+    # -- building ---------------------------------------------------------------------
+    def _outline_pass(self, parts: list[Outline], exact_parts: list[Outline]) -> None:
+        """Nodes decided from outlines (module docstring); the rest stay unknown.
+
+        An exact part against an exact obstacle at its height is decided by their
+        distance, which is the distance of the base position to their Minkowski
+        difference. Any other pair marks the nodes where the two could come within the
+        clearance as unknown, except a part lying inside an exact part's footprint
+        against an obstacle at that exact part's height: it stays farther from the
+        obstacle than the exact part, which decides.
+        """
+        c = self.clearance
+        maybe = np.zeros(self.status.shape, bool)
+        blocked = np.zeros(self.status.shape, bool)
+        pairs = []
+        for ob in self.obstacles:
+            for part in parts:
+                if part.z[0] - c > ob.z[1] or ob.z[0] > part.z[1] + c:
+                    continue
+                lo, hi = part.corners.min(axis=0), part.corners.max(axis=0)
+                if any(_overlap(e.z, ob.z) and np.all(lo >= e.corners.min(axis=0) - 1e-9)
+                       and np.all(hi <= e.corners.max(axis=0) + 1e-9) for e in exact_parts):
+                    continue
+                pairs.append((part, ob, False))
+        for e in exact_parts:
+            for ob in self.obstacles:
+                if e.z[0] - c > ob.z[1] or ob.z[0] > e.z[1] + c:
+                    continue
+                pairs.append((e, ob, ob.exact and _overlap(e.z, ob.z)))
+        outer, inner = _disc(c, outside=True), _disc(c, outside=False)
+        for k, yaw in enumerate(self.yaws):
+            cs, sn = math.cos(yaw), math.sin(yaw)
+            rot = np.array([[cs, -sn], [sn, cs]])
+            for part, ob, decided in pairs:
+                # Base positions b with (turned part + b) within c of the obstacle: the
+                # obstacle plus the reflected part plus a disc of radius c; a 16-gon
+                # around the disc gives a superset, one inside it a subset.
+                diff = _minkowski(ob.corners, -(part.corners @ rot.T))
+                self._paint(maybe[k], _minkowski(diff, outer))
+                if decided:
+                    self._paint(blocked[k], _minkowski(diff, inner))
+        self.status[~maybe] = _FREE
+        self.status[blocked] = _BLOCKED
+
+    def _paint(self, layer: np.ndarray, polygon: np.ndarray) -> None:
+        """Mark the nodes inside the convex polygon (its edges included)."""
+        r = self.resolution
+        lo, hi = polygon.min(axis=0), polygon.max(axis=0)
+        i0 = max(0, int(math.floor((lo[0] - self.x0) / r)))
+        i1 = min(self.nx, int(math.ceil((hi[0] - self.x0) / r)) + 1)
+        j0 = max(0, int(math.floor((lo[1] - self.y0) / r)))
+        j1 = min(self.ny, int(math.ceil((hi[1] - self.y0) / r)) + 1)
+        if i0 >= i1 or j0 >= j1:
+            return
+        layer[i0:i1, j0:j1] |= _fill(polygon, self.xs[i0:i1], self.ys[j0:j1])
+
+    def _frontier(self) -> np.ndarray:
+        """Unknown nodes next to a free one."""
+        from scipy import ndimage
+
+        free = self.status == _FREE
+        padded = np.concatenate([free[-1:], free, free[:1]])   # headings wrap round
+        near = ndimage.binary_dilation(padded, np.ones((3, 3, 3), bool))[1:-1]
+        return near & (self.status == _UNKNOWN)
+
+    def _neighbours(self, k: int, i: int, j: int):
+        for dk in (-1, 0, 1):
+            kk = (k + dk) % self.headings
+            for di in (-1, 0, 1):
+                ii = i + di
+                if not 0 <= ii < self.nx:
+                    continue
+                for dj in (-1, 0, 1):
+                    jj = j + dj
+                    if (dk or di or dj) and 0 <= jj < self.ny:
+                        yield kk, ii, jj, dk, di, dj
+
+    def _flood(self, seeds) -> None:
+        """Check unknown nodes from ``seeds`` on, spreading through the free ones."""
+        status = self.status
+        queue = deque()
+        queued = set()
+        for node in seeds:
+            node = tuple(int(v) for v in node)
+            if status[node] == _UNKNOWN and node not in queued:
+                queued.add(node)
+                queue.append(node)
+        while queue:
+            node = queue.popleft()
+            self.checks += 1
+            if not self._check(self.state(node)):
+                status[node] = _BLOCKED
+                continue
+            status[node] = _FREE
+            for kk, ii, jj, *_ in self._neighbours(*node):
+                nb = (kk, ii, jj)
+                if status[nb] == _UNKNOWN and nb not in queued:
+                    queued.add(nb)
+                    queue.append(nb)
+        self._labels = None
+
+    # -- reading ----------------------------------------------------------------------
+    def state(self, node) -> State:
+        """The base pose (x, y, yaw) of a node (heading, x index, y index)."""
+        k, i, j = node
+        return (float(self.xs[i]), float(self.ys[j]), self.yaws[k])
+
+    def covers(self, state: State) -> bool:
+        """Whether ``state`` lies on the floor the map covers."""
+        return (self.xs[0] <= state[0] <= self.xs[-1]) and (self.ys[0] <= state[1] <= self.ys[-1])
+
+    @property
+    def labels(self) -> np.ndarray:
+        """Connected component of every free node (1, 2, ...; 0 for the others)."""
+        if self._labels is None:
+            from scipy import ndimage
+
+            labels, _ = ndimage.label(self.status == _FREE, np.ones((3, 3, 3), int))
+            # The heading wraps round: components touching across the first and last
+            # heading are one.
+            first, last = labels[0], labels[-1]
+            parent: dict[int, int] = {}
+
+            def root(a):
+                while parent.get(a, a) != a:
+                    a = parent[a]
+                return a
+
+            pad = lambda a: np.pad(a, 1)  # noqa: E731
+            lp = pad(last)
+            for di in (-1, 0, 1):
+                for dj in (-1, 0, 1):
+                    other = lp[1 + di:1 + di + self.nx, 1 + dj:1 + dj + self.ny]
+                    both = (first > 0) & (other > 0)
+                    for a, b in set(zip(first[both].tolist(), other[both].tolist())):
+                        ra, rb = root(a), root(b)
+                        if ra != rb:
+                            parent[max(ra, rb)] = min(ra, rb)
+            if parent:
+                table = np.arange(labels.max() + 1)
+                for a in list(parent):
+                    table[a] = root(a)
+                labels = table[labels]
+            self._labels = labels
+        return self._labels
+
+    def nearby(self, state: State, cells: int = 2, turns: int = 2) -> list[tuple[int, int, int]]:
+        """Nodes within ``cells`` lattice steps and ``turns`` headings of ``state``,
+        nearest first (ties in lattice order), deciding unknown ones on the way."""
+        r = self.resolution
+        fi, fj = (state[0] - self.x0) / r, (state[1] - self.y0) / r
+        fk = (wrap_angle(state[2]) + math.pi) / (2 * math.pi / self.headings)
+        nodes = []
+        for di in range(-cells, cells + 2):
+            i = int(math.floor(fi)) + di
+            if not 0 <= i < self.nx:
+                continue
+            for dj in range(-cells, cells + 2):
+                j = int(math.floor(fj)) + dj
+                if not 0 <= j < self.ny:
+                    continue
+                for dk in range(-turns, turns + 2):
+                    k = int(math.floor(fk)) + dk
+                    dyaw = abs(fk - k) * 2 * math.pi / self.headings
+                    nodes.append((math.hypot((fi - i) * r, (fj - j) * r) + dyaw * self._turn,
+                                  (k % self.headings, i, j)))
+        nodes.sort()
+        out = [n for _, n in nodes]
+        unknown = [n for n in out if self.status[n] == _UNKNOWN]
+        if unknown:
+            self._flood(unknown)
+        return [n for n in out if self.status[n] == _FREE]
+
+    def path(self, starts: Sequence[tuple[int, int, int]], goals: Sequence[tuple[int, int, int]],
+             goal_xy: tuple[float, float]) -> list[tuple[int, int, int]] | None:
+        """A short lattice path from any of ``starts`` to any of ``goals`` (weighted A*:
+        a feasible path is asked for, and the backend shortens it), or None. A move costs
+        its length, a heading step ``turn_radius`` times its angle."""
+        r = self.resolution
+        goal_set = set(goals)
+        gx, gy = (goal_xy[0] - self.x0) / r, (goal_xy[1] - self.y0) / r
+        gk = {k for k, _, _ in goals}
+        K = self.headings
+
+        def h(node):
+            k, i, j = node
+            turns = min(min(abs(k - q), K - abs(k - q)) for q in gk)
+            return r * math.hypot(i - gx, j - gy) + turns * self._turn
+
+        best = {s: 0.0 for s in starts}
+        parent: dict = {s: None for s in starts}
+        # Ties go to the deeper node, and the heuristic counts twice: the search heads for
+        # the goal instead of widening over equally good headings.
+        heap = [(2 * h(s), 0.0, s) for s in sorted(starts)]
+        heapq.heapify(heap)
+        status = self.status
+        steps = {}
+        while heap:
+            _, neg, node = heapq.heappop(heap)
+            g = -neg if neg else 0.0
+            if g > best[node] + 1e-12:
+                continue
+            if node in goal_set:
+                out = []
+                while node is not None:
+                    out.append(node)
+                    node = parent[node]
+                return out[::-1]
+            for kk, ii, jj, dk, di, dj in self._neighbours(*node):
+                nb = (kk, ii, jj)
+                if status[nb] != _FREE:
+                    continue
+                cost = steps.get((dk, di, dj))
+                if cost is None:
+                    cost = steps[(dk, di, dj)] = math.hypot(di * r, dj * r) + abs(dk) * self._turn
+                ng = g + cost
+                if ng < best.get(nb, math.inf) - 1e-12:
+                    best[nb] = ng
+                    parent[nb] = node
+                    heapq.heappush(heap, (ng + 2 * h(nb), -ng, nb))
+        return None
+
+    # -- explaining ---------------------------------------------------------------------
+    def region(self, node) -> tuple[float, float, float, float]:
+        """(xmin, xmax, ymin, ymax) of the base positions in ``node``'s component."""
+        lab = self.labels
+        cells = np.argwhere((lab == lab[node]).any(axis=0))
+        i0, j0 = cells.min(axis=0)
+        i1, j1 = cells.max(axis=0)
+        return (float(self.xs[i0]), float(self.xs[i1]), float(self.ys[j0]), float(self.ys[j1]))
+
+    def widest_way(self, start: tuple[float, float], goal: tuple[float, float],
+                   heights: tuple[float, float]) -> tuple[float, tuple[float, float]] | None:
+        """Where a way from ``start`` to ``goal`` (x, y) is narrowest for a point moving
+        between the obstacles that reach into ``heights``, on the widest such way: (the
+        passage's width, its middle), or None when no way exists at all (one of them is
+        walled in)."""
+        from scipy import ndimage
+
+        r = self.resolution
+        blocked = np.zeros((self.nx, self.ny), bool)
+        for ob in self.obstacles:
+            if ob.z[0] <= heights[1] and heights[0] <= ob.z[1]:
+                self._paint(blocked, ob.corners)
+        clear = ndimage.distance_transform_edt(~blocked) * r
+        s = self._cell(start)
+        g = self._cell(goal)
+        eight = np.ones((3, 3), int)
+
+        def joined(t):
+            lab, _ = ndimage.label(clear >= t, eight)
+            return lab[s] > 0 and lab[s] == lab[g], lab
+
+        if not joined(r / 2)[0]:
+            return None
+        levels = np.unique(clear[clear >= r / 2])
+        lo, hi = 0, len(levels) - 1        # joined at levels[lo]; find the last level that is
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            if joined(levels[mid])[0]:
+                lo = mid
+            else:
+                hi = mid - 1
+        t = levels[lo]
+        if lo + 1 >= len(levels):
+            return 2 * t, start
+        _, above = joined(levels[lo + 1])
+        a = ndimage.distance_transform_edt(above != above[s])
+        b = ndimage.distance_transform_edt(above != above[g])
+        _, at = joined(t)
+        pinch = (at == at[s]) & (clear < levels[lo + 1])
+        score = np.where(pinch, np.maximum(a, b), np.inf)
+        i, j = np.unravel_index(int(np.argmin(score)), score.shape)
+        return 2 * t, (float(self.xs[i]), float(self.ys[j]))
+
+    def _cell(self, xy) -> tuple[int, int]:
+        r = self.resolution
+        i = min(self.nx - 1, max(0, int(round((xy[0] - self.x0) / r))))
+        j = min(self.ny - 1, max(0, int(round((xy[1] - self.y0) / r))))
+        return i, j
