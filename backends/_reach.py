@@ -6,26 +6,56 @@ restart configurations drawn once from the backend seed, keeps no solution whose
 its own body or base, and memoizes per (robot, hand, base, target) so that pose and path
 checks share one configuration per hand pose. It also finds the IK waypoints of a straight
 line of the hand (:meth:`ArmIK.cartesian`), a shortcut for the path planner.
+
+:meth:`ArmIK.reach` is how far a hand's grasp point gets from the robot's reach origin
+(:func:`mount_point`) over the arm's joint limits, from forward kinematics: the largest
+distance over :data:`REACH_SAMPLES` joint configurations drawn with a fixed seed, raised
+by a local search from the farthest ones, plus :data:`REACH_MARGIN`. No IK solution lies
+farther (IK stays within the limits), so a base-pose check that rejects a target beyond
+it never rejects one IK reaches; ``benchmarks/reach.py`` verifies this on every shipped
+robot. The bound depends on the URDF and the description only, and is kept on disk
+(:func:`cache_dir`) under a digest of both.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
+import os
 import random
+from pathlib import Path
 
 import numpy as np
 
 from skelcsp.backends import _motion as planning
 from skelcsp.backends._staging import Staging
+from skelcsp.backends.robot_files import resolve_urdf
 from skelcsp.backends.simulator import Config
 from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 
-__all__ = ["ArmIK", "mount_point"]
+__all__ = ["ArmIK", "mount_point", "cache_dir", "REACH_SAMPLES", "REACH_MARGIN"]
+
+#: Joint configurations sampled for a hand's reach bound, and what is added to the largest
+#: distance found, m.
+REACH_SAMPLES = 4000
+REACH_MARGIN = 0.02
+# Bumped whenever the bound is computed differently: old cache entries are then ignored.
+_REACH_VERSION = 1
+
+
+def cache_dir() -> Path:
+    """Where computed robot facts are kept: ``$SKELCSP_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/skelcsp``, else ``~/.cache/skelcsp``."""
+    if os.environ.get("SKELCSP_CACHE_DIR"):
+        return Path(os.environ["SKELCSP_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "skelcsp"
 
 
 def mount_point(desc: RobotDescription, base: Pose) -> np.ndarray:
-    """World point that ``reach_radius`` is measured from: the base's ``reach_origin`` if
+    """World point a hand's reach is measured from: the base's ``reach_origin`` if
     it gives one (a URDF that is its own base mounts on the floor), else the arm mount."""
     b = desc.base
     return np.asarray((base * Pose(b.reach_origin if b.reach_origin is not None else b.mount)).xyz)
@@ -46,6 +76,68 @@ class ArmIK:
         self.restarts = restarts
         self.memo: dict[tuple, Config | None] = {}
         self._restart_sets: dict[tuple, list[Config]] = {}
+        self._reach: dict[tuple[str, str], float] = {}
+
+    # -- reach -----------------------------------------------------------------------------
+    def reach(self, robot: str, hand: str) -> float:
+        """How far the hand's grasp point gets from the robot's reach origin (module
+        docstring): from the disk cache, else computed and stored."""
+        key = (robot, hand)
+        found = self._reach.get(key)
+        if found is not None:
+            return found
+        desc = self._robots[robot]
+        digest = _reach_digest(desc, hand)
+        path = cache_dir() / "reach" / f"{digest}.json"
+        try:
+            found = float(json.loads(path.read_text())["reach"])
+        except (OSError, ValueError, KeyError, TypeError):
+            found = self._compute_reach(robot, hand)
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                tmp = path.with_suffix(f".{os.getpid()}.tmp")
+                tmp.write_text(json.dumps({"robot": desc.name, "hand": hand, "reach": found,
+                                           "samples": REACH_SAMPLES, "margin": REACH_MARGIN}))
+                os.replace(tmp, path)
+            except OSError:
+                pass   # a read-only cache costs the computation next time, nothing else
+        self._reach[key] = found
+        return found
+
+    def _compute_reach(self, robot: str, hand: str) -> float:
+        staging, sim = self._staging, self._sim
+        desc = self._robots[robot]
+        staging.base(robot, Pose())
+        origin = mount_point(desc, Pose())
+        limits = np.asarray(sim.arm_limits(robot, hand), float)
+        lo, hi = limits[:, 0], limits[:, 1]
+        rng = random.Random(planning.stable_seed("reach", desc.name, hand))
+
+        def distance(q) -> float:
+            staging.arm(robot, hand, tuple(float(v) for v in q))
+            return float(np.linalg.norm(np.asarray(sim.end_effector(robot, hand).xyz) - origin))
+
+        samples = [np.array([rng.uniform(a, b) for a, b in limits]) for _ in range(REACH_SAMPLES)]
+        scored = sorted(((distance(q), i) for i, q in enumerate(samples)), reverse=True)
+        best = scored[0][0]
+        # Coordinate ascent from the farthest few: the distance is smooth in the joints,
+        # and its maximum (the arm stretched) lies on few joint limits.
+        for d, i in scored[:8]:
+            q = samples[i].copy()
+            step = 0.2
+            while step >= 0.005:
+                improved = False
+                for j in range(len(q)):
+                    for sign in (1.0, -1.0):
+                        trial = q.copy()
+                        trial[j] = min(hi[j], max(lo[j], trial[j] + sign * step))
+                        dt = distance(trial)
+                        if dt > d + 1e-9:
+                            q, d, improved = trial, dt, True
+                if not improved:
+                    step /= 2
+            best = max(best, d)
+        return round(best + REACH_MARGIN, 4)
 
     def seeds(self, robot: str, hand: str) -> list[Config]:
         """The configurations every descent for this hand starts from first."""
@@ -69,10 +161,11 @@ class ArmIK:
         mine = f"{robot}/"
         return any(a.startswith(mine) and b.startswith(mine) for a, b in self._sim.collisions([robot]))
 
-    def solve(self, robot: str, hand: str, base: Pose, target: Pose) -> Config | None:
+    def solve(self, robot: str, hand: str, base: Pose, target: Pose, first: Config | None = None) -> Config | None:
         """The arm configuration the checks use for the hand at ``target`` with the base
-        at ``base``, or None."""
-        key = (robot, hand, base, target)
+        at ``base``, or None. ``first`` is a configuration to descend from before the IK
+        seeds (the tuck, for a carry configuration near it)."""
+        key = (robot, hand, base, target) if first is None else (robot, hand, base, target, first)
         if key in self.memo:
             return self.memo[key]
         staging = self._staging
@@ -96,7 +189,7 @@ class ArmIK:
         # between them, so their path check would fail after the whole planning timeout.
         # The choice is a function of the target alone: deterministic, and independent
         # of earlier queries.
-        seeds = self.seeds(robot, hand)
+        seeds = self.seeds(robot, hand) if first is None else [tuple(first)] + self.seeds(robot, hand)
         if self._sim.single_descent_ik:
             randoms, per_call = self.restarts, {"restarts": 0}
         else:  # a simulator that runs its own restarts
@@ -125,11 +218,54 @@ class ArmIK:
         self.memo[key] = found
         return found
 
+    def upright_line(self, robot: str, hand: str, base: Pose, configs: tuple[Config, Config],
+                     up: np.ndarray, bound: float, step: float = 0.05) -> list[Config] | None:
+        """Waypoints from ``configs[0]`` to ``configs[1]`` keeping ``up`` (a direction in
+        the hand's frame, the held object's z axis) within ``bound`` of the vertical:
+        each step heads straight for the goal configuration, and where that tilts the
+        object more than half the bound the hand is turned back upright (the least
+        rotation about the grasp point) by one IK descent. None when the tilt cannot be
+        held (a descent fails or jumps more than 0.3 rad on a joint while the tilt is
+        beyond the bound) or the steps do not close in on the goal. Needs a simulator
+        whose IK is one descent from the current configuration; the path's checks
+        decide whether the result is kept.
+        """
+        if not self._sim.single_descent_ik:
+            return None
+        staging = self._staging
+        staging.base(robot, base)
+        q, goal = np.asarray(configs[0], float), np.asarray(configs[1], float)
+        n = max(2, math.ceil(float(np.max(np.abs(goal - q))) / step))
+        rng = random.Random(0)   # unused with restarts=0: each step is one descent
+        vertical = np.array([0.0, 0.0, 1.0])
+        waypoints = []
+        for i in range(1, n):
+            ahead = q + (goal - q) / (n - i + 1)
+            staging.arm(robot, hand, tuple(float(v) for v in ahead))
+            ee = self._sim.end_effector(robot, hand)
+            u = ee.rotation() @ up
+            axis = np.cross(u, vertical)
+            angle = math.atan2(float(np.linalg.norm(axis)), float(u @ vertical))
+            q = ahead
+            if angle > bound / 2:
+                turn = Pose.from_axis_angle(tuple(axis / np.linalg.norm(axis)), angle)
+                target = Pose(ee.xyz) * turn * Pose((0.0, 0.0, 0.0), ee.quat)
+                solved = staging.solve_ik(robot, hand, target, rng, restarts=0)
+                if solved is not None and float(np.max(np.abs(np.asarray(solved) - ahead))) <= 0.3:
+                    q = np.asarray(solved, float)
+                elif angle > bound:
+                    return None
+            waypoints.append(tuple(float(v) for v in q))
+        if float(np.max(np.abs(goal - q))) > 2 * step:
+            return None
+        return waypoints
+
     def cartesian(self, robot: str, hand: str, base: Pose, start: Pose, goal: Pose,
-                  configs: tuple[Config, Config]) -> list[Config] | None:
+                  configs: tuple[Config, Config], limits: tuple[float, float] = (0.3, 0.5)) -> list[Config] | None:
         """Waypoints moving the hand along the straight line (and shortest rotation) from
         ``start`` to ``goal``, each solved by IK from the previous one; None when the
-        line is long, leaves the IK branch or does not end at the goal's configuration.
+        line is longer than ``limits`` (m, rad), leaves the IK branch or does not end at
+        the goal's configuration.
 
         Pre-grasp, lift, lower and retract motions are such lines; the straight joint
         motion between their end configurations can sweep a finger into the object
@@ -139,7 +275,7 @@ class ArmIK:
         if not self._sim.single_descent_ik:
             return None
         dist, ang = start.distance(goal)
-        if dist > 0.3 or ang > 0.5:
+        if dist > limits[0] or ang > limits[1]:
             return None
         n = max(2, math.ceil(max(dist / 0.01, ang / 0.05)))
         staging = self._staging
@@ -164,6 +300,17 @@ class ArmIK:
         if float(np.max(np.abs(previous - np.asarray(configs[1])))) > 0.3:
             return None
         return waypoints
+
+
+def _reach_digest(desc: RobotDescription, hand: str) -> str:
+    """What a reach bound depends on: the URDF's bytes, the description, the hand and the
+    way it is computed."""
+    urdf, _ = resolve_urdf(desc.urdf, desc.source)
+    h = hashlib.blake2b(digest_size=16)
+    h.update(urdf.read_bytes())
+    h.update(desc.model_dump_json().encode())
+    h.update(repr((hand, REACH_SAMPLES, REACH_MARGIN, _REACH_VERSION)).encode())
+    return h.hexdigest()
 
 
 def _slerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
