@@ -16,8 +16,9 @@ Arguments
   the moment of the check. Effects of earlier actions are already applied.
 * task-level arguments (``robot``, ``hand``, ``obj``, ``plane``) are scene names.
 * pose arguments are :class:`~skelcsp.schemas.geometry.Pose` in the world frame, except a hand
-  pose may be :data:`TUCK`: the hand's tuck configuration (the initial hand pose ``Hinit``,
-  which travels with the base).
+  pose may be :data:`TUCK`: the hand's travel configuration (the initial hand pose
+  ``Hinit``, which travels with the base): its tuck, or while it holds an object that must
+  stay upright, the carry configuration of that grasp (:meth:`Backend.upright_carry`).
 
 Every hook returns a :class:`Verdict`. A false verdict carries a short reason that names
 what failed ("base collides with table02", "no IK within 10 restarts"); the solver keeps
@@ -59,7 +60,8 @@ from skelcsp.schemas.geometry import Pose
 
 __all__ = ["Backend", "Verdict", "World", "Held", "Proximity", "TUCK", "State"]
 
-#: Hand-pose value meaning "the hand's tuck configuration, relative to the base".
+#: Hand-pose value meaning "the hand's travel configuration, relative to the base": its tuck,
+#: or its carry configuration while it holds an object that must stay upright.
 TUCK = "tuck"
 
 
@@ -176,18 +178,26 @@ class Backend(Protocol):
 
     # -- pose constraints ---------------------------------------------------------
     def reachable_base_pose(self, world: World, *, robot: str, obj: str, obj_pose: Pose, base: Pose) -> Verdict:
-        """At ``base`` (arm tucked) the robot collides with nothing and ``obj`` lies
-        within its arm's reach radius."""
+        """At ``base`` (arms in their travel configuration) the robot keeps its
+        clearance from everything and ``obj`` lies within its arm's reach."""
 
     def placeable_base_pose(self, world: World, *, robot: str, obj: str, plane: str, base: Pose) -> Verdict:
-        """At ``base`` (arm tucked, carrying what it holds) the robot collides with
-        nothing and the plane's usable area lies within its arm's reach radius."""
+        """At ``base`` (arms in their travel configuration, carrying what it holds) the
+        robot keeps its clearance from everything and the plane's usable area lies
+        within its arm's reach."""
 
     def graspable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                             base: Pose, hand_pose: Pose) -> Verdict:
         """With the base at ``base``, the arm has an IK solution putting the hand at
         ``hand_pose``, collision-free, with the open fingers around ``obj``, which fits
         between them."""
+
+    def upright_carry(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
+                      grasp: Pose) -> Verdict:
+        """Holding ``obj`` by ``grasp`` (the hand pose at which it is taken from
+        ``obj_pose``), the arm has a travel configuration -- the one it holds the object
+        in for base moves, and what :data:`TUCK` means while it holds it -- that keeps the
+        object within its ``tilt`` bound of upright (always, when the object has none)."""
 
     def pregraspable_hand_pose(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
                                base: Pose, grasp: Pose, hand_pose: Pose) -> Verdict:
@@ -240,9 +250,9 @@ class Backend(Protocol):
 
     # -- path constraints ---------------------------------------------------------
     def valid_base_path(self, world: World, *, robot: str, start: Pose, goal: Pose) -> Verdict:
-        """A collision-free SE(2) path of the base (arm tucked, carrying what the
-        robot holds) from ``start`` to ``goal``; when it holds, ``path`` lists
-        ``(x, y, yaw)`` waypoints from start to goal."""
+        """A collision-free SE(2) path of the base (arms in their travel configuration,
+        carrying what the robot holds) from ``start`` to ``goal``; when it holds,
+        ``path`` lists ``(x, y, yaw)`` waypoints from start to goal."""
 
     def valid_hand_path(self, world: World, *, robot: str, hand: str, base: Pose,
                         start: Pose | str, goal: Pose | str) -> Verdict:

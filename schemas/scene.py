@@ -9,9 +9,10 @@ plane at ``xy`` (its z follows from the plane and its size) or is placed at ``xy
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 from pydantic.json_schema import SkipJsonSchema
 
 from skelcsp.schemas._types import Angle, Coordinate, Fraction, Height, Length, Name
@@ -24,7 +25,7 @@ from skelcsp.schemas.limits import (MAX_BODIES, MAX_CANDIDATES, MAX_GRID, MAX_HA
                                     WORLD_HALF_WIDTH, WORLD_HEIGHT)
 
 __all__ = ["Scene", "RobotInScene", "HandInScene", "Plane", "Body", "Sampling", "Grasp", "Ring", "BackOff",
-           "Lift", "Grid", "Handover", "SAMPLING_PRESETS"]
+           "Lift", "Grid", "Handover", "SAMPLING_PRESETS", "CARRY_TILT"]
 
 
 class _Strict(BaseModel):
@@ -247,6 +248,10 @@ SAMPLING_PRESETS = {"D1": _preset(8, 2, (0.0,), (0.02,), (1.0,)),
                     "D2": _preset(16, 4, (0.0, 0.02), (0.02, 0.03), (0.95, 1.05))}
 
 
+#: How far a carried object may tilt from upright unless its ``tilt`` says otherwise, rad.
+CARRY_TILT = round(math.radians(15.0), 6)
+
+
 class Body(_Strict):
     """A box (size x, y, z), a cylinder standing on an end (size diameter, height) or a
     sphere (size diameter)."""
@@ -262,6 +267,18 @@ class Body(_Strict):
     color: tuple[Fraction, Fraction, Fraction, Fraction] | None = None
     grasp: Grasp | None = Field(None, description="Movable objects: grasp settings of this object, "
                                 "replacing those of `sampling.grasp` key by key")
+    tilt: float | None = Field(
+        CARRY_TILT, ge=0, le=math.pi, description="Movable objects: how far the object may tilt from "
+        "upright (its z axis from the vertical) while carried, in arm transfers and base moves, radians "
+        "(default 15 degrees); null: any tilt (a sphere has no upright)")
+
+    @field_validator("tilt", mode="before")
+    @classmethod
+    def _tilt_is_an_angle(cls, value):
+        # YAML reads `off` and `no` as false, which would otherwise become a bound of 0.
+        if isinstance(value, bool):
+            raise ValueError("give an angle in radians, or null for any tilt")
+        return value
 
     @model_validator(mode="after")
     def _shape_and_place(self) -> "Body":

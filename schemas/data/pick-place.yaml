@@ -42,6 +42,7 @@ actions:
       - not stackedOn(above, obj)      # a stack is not carried: take the top off first
       - handAt(hand, handPose0)
       - graspableHandPose(robot, hand, obj, objLoc, baseLoc, handPose2)
+      - uprightCarry(robot, hand, obj, objLoc, handPose2)
       - preGraspableHandPose(robot, hand, obj, objLoc, baseLoc, handPose2, handPose1)
       - holds: postGraspableHandPose(robot, hand, obj, objLoc, baseLoc, handPose2, handPose3)
         during: ["graspedBy(obj, hand, handPose2)", "not objectAt(obj, objLoc)"]

@@ -66,6 +66,13 @@ predicates:
     hook: graspable_hand_pose
     samples: {arg: hand_pose, sampler: grasp, around: obj_pose}
     description: The hand at the pose can grasp the object by closing its fingers; IK exists at the base.
+  uprightCarry:
+    kind: pose
+    cost: expensive
+    args: {robot: robot, hand: hand, obj: object, obj_pose: object_pose, grasp: hand_pose}
+    hook: upright_carry
+    world: []
+    description: Holding the object by the grasp, the arm has a travel configuration that keeps it within its tilt bound of upright.
   preGraspableHandPose:
     kind: pose
     cost: expensive

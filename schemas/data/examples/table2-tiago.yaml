@@ -16,7 +16,10 @@ planes:
 objects:
   object01: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [1.15, 0.25]}
   object02: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [1.25, -0.2]}
-  object03: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [0.9, 0.0], pose_ref: Oinit}
+  # tilt: null -- carried at any tilt. From a side grasp at the table to its tuck (which
+  # holds the object upright) no arm path keeping it within 15 degrees is found: the
+  # wrist (arm_6) runs into its limit on the way (docs/backends.md, "Carrying upright").
+  object03: {shape: box, size: [0.05, 0.05, 0.12], on: table01, xy: [0.9, 0.0], pose_ref: Oinit, tilt: null}
 
 sampling:
   preset: D1
