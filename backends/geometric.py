@@ -11,11 +11,15 @@ package subclasses it and names its simulator::
 Semantics, for a robot at base pose ``B`` and a hand pose ``H`` (world frame, the
 end-effector convention of :mod:`skelcsp.schemas.robot`):
 
-* reachable base pose -- at ``B`` with every arm tucked (carrying what ``world`` holds)
-  the robot touches nothing, and the object's centre lies within ``reach_radius`` of
-  the arm mount (or the base's ``reach_origin``, if given).
+* reachable base pose -- at ``B`` with every arm in its travel configuration (carrying
+  what ``world`` holds) the robot keeps ``base_clearance`` from everything, and the
+  object's centre lies within a hand's kinematic reach (:meth:`ArmIK.reach
+  <skelcsp.backends._reach.ArmIK.reach>`, plus how far a grasp point may lie from the
+  centre) of the arm mount (or the base's ``reach_origin``, if given).
 * placeable base pose -- the same while carrying, and the plane's usable area (its top
-  minus the placement padding) comes within ``reach_radius`` of the mount.
+  minus the placement padding) comes within the holding hand's reach of the mount.
+* upright carry -- the hand holding the object by the grasp has a travel configuration
+  keeping it within its ``tilt`` of upright (:mod:`skelcsp.backends._carry`).
 * graspable hand pose -- the object is no wider across the fingers (the hand's y axis)
   than ``opening`` and lies between them; IK puts the hand at ``H`` moving only that
   hand's arm joints; then nothing collides, the open fingers included, not even with the
@@ -37,20 +41,25 @@ end-effector convention of :mod:`skelcsp.schemas.robot`):
   and the receiving hand (at its IK for its hand pose) has it between its open fingers;
   with both arms at their IK solutions nothing collides, the arms with each other
   included.
-* valid base path -- an SE(2) path, arms tucked, carrying what the robot holds.
+* valid base path -- an SE(2) path keeping ``base_clearance``, arms in their travel
+  configuration, carrying what the robot holds; over a floor map of the world state
+  (:mod:`skelcsp.backends._floor`), which also proves "not connected at its resolution".
 * valid hand path -- a joint-space path at a fixed base between the IK configurations of
-  the two hand poses (either may be :data:`TUCK`), carrying what ``world`` says the hand
-  holds; *beside* another hand: that hand's arm held at its IK for a pose, not tucked.
+  the two hand poses (either may be :data:`TUCK`: the travel configuration), carrying
+  what ``world`` says the hand holds within its tilt bound; *beside* another hand: that
+  hand's arm held at its IK for a pose.
 
 A path verdict that holds carries the path (the planner's waypoints) and the resolution
 it was re-checked at; a hand-pose verdict carries the IK configuration it checked.
 
 Collision semantics: a held object may touch its hand's ``gripper_links`` (the fingers
 close on it); an object resting on a plane 1 mm above its top touches nothing. Pose checks
-count contact (distance <= 0). Path planning keeps ``path_margin`` (1 cm) of clearance,
-except for pairs already closer than that at the start or goal (fingers just above a
-table at a grasp): those must only not touch. Every planned path is then re-checked
-densely for contact.
+count contact (distance <= 0), base poses ``base_clearance`` (3 cm) from everything around
+the robot. Arm path planning keeps ``path_margin`` (1 cm) of clearance, base path
+planning ``base_clearance``, except for pairs already closer than that at the start or
+goal (fingers just above a table at a grasp): those must only not touch. Every planned
+path is then re-checked densely: arm paths for contact, base paths for half the base
+clearance. Planners are stopped by counts (``path_budget`` states), never by the clock.
 
 Determinism: a query's verdict does not depend on earlier queries. Every check stages
 the whole scene it reads (every robot's base and arms, every object;
@@ -72,6 +81,7 @@ lines be offered to the planner; skipping self-collisions speeds up base moves.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, fields
 from typing import Iterable
 
@@ -79,18 +89,24 @@ import numpy as np
 
 from skelcsp.backends import _motion as planning
 from skelcsp.backends import _shapes as shapes
-from skelcsp.backends._paths import base_vias, joint_detours, pose_detours, validity
+from skelcsp.backends._carry import Carry
+from skelcsp.backends._floor import FloorMap, box_outline
+from skelcsp.backends._paths import base_vias, box_outlines, joint_detours, pose_detours, scene_outlines, validity
 from skelcsp.backends._reach import ArmIK, mount_point
 from skelcsp.backends._staging import Attached, Staging
 from skelcsp.backends.protocol import TUCK, Held, Proximity, Verdict, World
 from skelcsp.backends.scene_model import scene_bounds
 from skelcsp.backends.simulator import Config, Simulator
 from skelcsp.schemas.errors import did_you_mean
-from skelcsp.schemas.geometry import Pose, resting_height
+from skelcsp.schemas.geometry import Pose, resting_height, wrap_angle
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Body, Plane, Scene
 
 __all__ = ["GeometricBackend", "Options"]
+
+# Floor maps kept per backend (one per robot and world state asked), least recently used
+# dropped first: a map holds a few MB.
+_FLOOR_MAPS_KEPT = 16
 
 
 @dataclass(frozen=True)
@@ -98,17 +114,18 @@ class Options:
     """Tunables of :class:`GeometricBackend`, given as keyword arguments."""
 
     ik_restarts: int = 10            # restarts after the descents from the IK seeds
-    path_timeout: float = 1.0        # seconds per path query
+    path_budget: int = 10000         # states OMPL may check per path query (counted, not timed)
     path_attempts: int = 3           # plans per query when the dense re-check fails
-    path_margin: float = 0.01        # clearance kept while planning, m
+    path_margin: float = 0.01        # clearance kept while planning arm paths, m
+    base_clearance: float = 0.03     # clearance of base poses and base paths from obstacles, m
+    floor_resolution: float = 0.05   # floor map lattice step, m
+    floor_headings: int = 16         # floor map headings (yaw steps of 360/16 degrees)
     base_step: float = 0.04          # planning resolution of base paths, m
     base_dense_step: float = 0.01    # re-check resolution of base paths, m
     joint_step: float = 0.05         # planning resolution of arm paths, rad (L2)
     joint_dense_step: float = 0.02   # re-check resolution of arm paths, rad (max joint)
     relation_tolerance: float = 1e-4  # pose relations (backed off, lifted, consistent), m and rad
     rest_tolerance: float = 0.005    # how far above a plane a resting object may float, m
-    path_budget: int | None = None   # counted planner budget per path query; accepted, not yet
-                                     # counted by the planners (path_timeout bounds a query)
 
 
 class GeometricBackend:
@@ -161,6 +178,8 @@ class GeometricBackend:
             for hand in desc.hands:
                 self._tuck_rel[(r, hand)] = self.sim.end_effector(r, hand)
         self._bounds = scene_bounds(scene, [self._staging.initial_base(r).xyz[:2] for r in scene.robots])
+        self._floor_maps: OrderedDict[tuple, FloorMap] = OrderedDict()
+        self._carry = Carry(self._ik, robots, self._tuck_rel, self._carry_fit)
 
     # -- lifecycle ------------------------------------------------------------------------
     def close(self) -> None:
@@ -182,6 +201,16 @@ class GeometricBackend:
         if isinstance(hand_pose, str):
             return self._staging.tuck(robot, hand)
         return self._ik.solve(robot, hand, base, hand_pose)
+
+    def travel_arm(self, world: World, robot: str, hand: str) -> Config | None:
+        """The configuration :data:`TUCK` means for ``hand`` in ``world``: its tuck, or
+        while it holds an object the carry configuration of its grasp
+        (:mod:`skelcsp.backends._carry`); None when no carry configuration keeps the
+        object within its tilt bound."""
+        h = world.held_by(hand)
+        if h is None or self._staging.owner(hand, robot) != robot:
+            return self._staging.tuck(robot, hand)
+        return self._carry.config(robot, hand, h.obj, h.grasp, self._tilt(h.obj))
 
     @property
     def ik_memo(self) -> dict[tuple, Config | None]:
@@ -258,6 +287,20 @@ class GeometricBackend:
             return Verdict.fail(prefix + self._describe(pairs, robot, [h.obj for h, _ in attached]))
         return Verdict.ok()
 
+    def _clear_base(self, robot: str, attached) -> Verdict:
+        """The robot as staged touches nothing and keeps ``base_clearance`` from
+        everything around it (what it holds and its own links are checked for contact)."""
+        v = self._clear(robot, attached)
+        if not v:
+            return v
+        c = self.options.base_clearance
+        near = self._base_collisions(robot, [(h, o) for h, o in attached if o == robot], c)
+        if near:
+            text = self._describe(near, robot, [h.obj for h, _ in attached]).replace(" collides with ", " is within ")
+            a, _, b = text.partition(" is within ")
+            return Verdict.fail(f"{a} is closer than {c:g} m to {b} (base clearance)")
+        return Verdict.ok()
+
     # -- arguments ------------------------------------------------------------------------
     def _body(self, obj: str) -> Body:
         try:
@@ -308,30 +351,102 @@ class GeometricBackend:
             return Verdict.fail(f"{obj} is not between {whose} fingers at the hand pose")
         return Verdict.ok()
 
+    # -- travel configurations ------------------------------------------------------------
+    def _travel(self, robot: str, held: Iterable[Held], skip: str | None = None) -> tuple[dict[str, Config], Verdict | None]:
+        """The travel configuration of each hand of ``robot`` holding something in
+        ``held`` (but ``skip``), or why one has none (:mod:`skelcsp.backends._carry`)."""
+        arms: dict[str, Config] = {}
+        for h in held:
+            if h.hand == skip or self._staging.owner(h.hand, robot) != robot:
+                continue
+            bound = self._tilt(h.obj)
+            q = self._carry.config(robot, h.hand, h.obj, h.grasp, bound)
+            if q is None:
+                return arms, Verdict.fail(_no_carry(h.obj, bound))
+            arms[h.hand] = q
+        return arms, None
+
+    def _carry_fit(self, robot: str, hand: str, obj: str, rel: Pose, q: Config) -> float | None:
+        """With the base at the origin, the arm at ``q`` and ``obj`` held by ``rel``: None
+        when the object comes within ``path_margin`` of a link of the robot but its
+        gripper's (the arm must move it there and away), else how far the robot and the
+        object reach out of the base's footprint (0 without bounding boxes to tell)."""
+        attached = self.stage(World(held=(Held(hand, obj, rel),)), robot, Pose(), {hand: q})
+        mine = f"{robot}/"
+        near = self.sim.collisions([obj], margin=self.options.path_margin, ignore=self._carry_ignore(attached))
+        if any(n.startswith(mine) for p in near for n in p):
+            return None
+        boxes = self.sim.bounding_boxes([robot, obj])
+        if not boxes:
+            return 0.0
+        hx, hy = self.robots[robot].base.size[0] / 2, self.robots[robot].base.size[1] / 2
+        return max(0.0, max(max(-lo[0] - hx, hi[0] - hx, -lo[1] - hy, hi[1] - hy) for lo, hi in boxes))
+
     # -- pose constraints -----------------------------------------------------------------
+    def upright_carry(self, world: World, *, robot: str, hand: str, obj: str, obj_pose: Pose,
+                      grasp: Pose) -> Verdict:
+        """Holding ``obj`` by ``grasp`` (taken at ``obj_pose``), ``hand`` has a travel
+        configuration within the object's tilt bound of upright: the tuck if it holds
+        the object so, else a carry configuration found by IK
+        (:mod:`skelcsp.backends._carry`)."""
+        bound = self._tilt(obj)
+        if bound is None:
+            return Verdict.ok()
+        if self._carry.config(robot, hand, obj, obj_pose.inverse() * grasp, bound) is None:
+            return Verdict.fail(_no_carry(obj, bound))
+        return Verdict.ok()
+
+    def _tilt(self, obj: str) -> float | None:
+        """How far ``obj`` may tilt from upright while carried (None: any tilt; a sphere
+        has no upright)."""
+        body = self._body(obj)
+        return None if body.shape == "sphere" else body.tilt
+
+    def _grasp_slack(self, obj: str) -> float:
+        """How far a grasp point of ``obj`` may lie from its centre: anywhere in the
+        object, or off it by the grasp settings' distances and heights."""
+        body = self._body(obj)
+        g = self.scene.grasp(obj)
+        half = math.hypot(*body.half_extent_xy(), body.height / 2)
+        return half + max(abs(d) for d in g.distances) + max(abs(h) for h in g.heights)
+
     def reachable_base_pose(self, world: World, *, robot: str, obj: str, obj_pose: Pose, base: Pose) -> Verdict:
-        """At ``base`` (arms tucked, carrying what it holds) the robot collides with
-        nothing and ``obj``'s centre lies within ``reach_radius`` of the arm mount."""
-        self._body(obj)
+        """At ``base`` (arms tucked, carrying what it holds) the robot keeps its clearance
+        from everything, and ``obj`` lies within reach of one of its hands: its centre
+        no farther from the reach origin than the hand's kinematic reach plus how far a
+        grasp point may lie from the centre."""
         desc = self.robots[robot]
+        limit = max(self._ik.reach(robot, hand) for hand in desc.hands) + self._grasp_slack(obj)
         dist = float(np.linalg.norm(np.asarray(obj_pose.xyz) - mount_point(desc, base)))
-        if dist > desc.reach_radius:
-            return Verdict.fail(f"{obj} not within reach ({dist:.2f} m > {desc.reach_radius:.2f} m)")
-        attached = self.stage(world, robot, base, objects={obj: obj_pose})
-        return self._clear(robot, attached)
+        if dist > limit:
+            return Verdict.fail(f"{obj} not within reach ({dist:.2f} m > {limit:.2f} m)")
+        arms, bad = self._travel(robot, world.held)
+        if bad is not None:
+            return bad
+        attached = self.stage(world, robot, base, arms, objects={obj: obj_pose})
+        return self._clear_base(robot, attached)
 
     def placeable_base_pose(self, world: World, *, robot: str, obj: str, plane: str, base: Pose) -> Verdict:
-        """At ``base`` (arms tucked, carrying what it holds) the robot collides with
-        nothing and the plane's usable (padded) area comes within ``reach_radius`` of the
-        arm mount, at the height the object's centre would have there."""
+        """At ``base`` (arms tucked, carrying what it holds) the robot keeps its clearance
+        from everything, and the plane's usable (padded) area, at the height the object's
+        centre would have there, comes within reach of the hand holding ``obj`` (its
+        kinematic reach plus the grasp's offset from the object's centre)."""
         body, p = self._body(obj), self._plane(plane)
         desc = self.robots[robot]
+        held = next((h for h in world.held if h.obj == obj and h.hand in desc.hands), None)
+        if held is None:
+            limit = max(self._ik.reach(robot, hand) for hand in desc.hands) + self._grasp_slack(obj)
+        else:
+            limit = self._ik.reach(robot, held.hand) + float(np.linalg.norm(held.grasp.xyz))
         pad = self.scene.sampling.resolved("placement").padding
         dist = shapes.plane_area_distance(mount_point(desc, base), p, pad, resting_height(p.height, body.height))
-        if dist > desc.reach_radius:
-            return Verdict.fail(f"{plane}'s usable area not within reach ({dist:.2f} m > {desc.reach_radius:.2f} m)")
-        attached = self.stage(world, robot, base)
-        return self._clear(robot, attached)
+        if dist > limit:
+            return Verdict.fail(f"{plane}'s usable area not within reach ({dist:.2f} m > {limit:.2f} m)")
+        arms, bad = self._travel(robot, world.held)
+        if bad is not None:
+            return bad
+        attached = self.stage(world, robot, base, arms)
+        return self._clear_base(robot, attached)
 
     def _reach_clear(self, world: World, robot: str, hand: str, base: Pose, hand_pose: Pose, *,
                      objects: dict[str, Pose | None] | None = None,
@@ -342,7 +457,11 @@ class GeometricBackend:
         q = self._ik.solve(robot, hand, base, hand_pose)
         if q is None:
             return Verdict.fail(f"no IK solution ({self.options.ik_restarts} restarts)")
-        attached = self.stage(world, robot, base, {hand: q}, objects=objects, held=held)
+        held = tuple(world.held if held is None else held)
+        travel, bad = self._travel(robot, held, skip=hand)
+        if bad is not None:
+            return bad
+        attached = self.stage(world, robot, base, {**travel, hand: q}, objects=objects, held=held)
         clear = self._clear(robot, attached)
         return Verdict.ok(configuration=q) if clear else Verdict.fail(clear.reason, configuration=q)
 
@@ -493,13 +612,15 @@ class GeometricBackend:
 
     def exchangeable_object_pose(self, world: World, *, robot: str, obj: str, base: Pose,
                                  obj_pose: Pose) -> Verdict:
-        """``obj``'s centre at ``obj_pose`` lies within ``reach_radius`` of the arm mount at
-        ``base``, and ``obj`` there touches nothing (every arm tucked, nothing held)."""
+        """``obj``'s centre at ``obj_pose`` lies within the arms' kinematic reach (plus how
+        far a grasp point may lie from it) of the reach origin at ``base``, and ``obj``
+        there touches nothing (every arm tucked, nothing held)."""
         self._body(obj)
         desc = self.robots[robot]
+        limit = max(self._ik.reach(robot, hand) for hand in desc.hands) + self._grasp_slack(obj)
         dist = float(np.linalg.norm(np.asarray(obj_pose.xyz) - mount_point(desc, base)))
-        if dist > desc.reach_radius:
-            return Verdict.fail(f"{obj} not within reach ({dist:.2f} m > {desc.reach_radius:.2f} m)")
+        if dist > limit:
+            return Verdict.fail(f"{obj} not within reach ({dist:.2f} m > {limit:.2f} m)")
         self.stage(world, robot, base, objects={obj: obj_pose}, held=[h for h in world.held if h.obj != obj])
         return self._object_clear(obj, self.sim.collisions([obj]))
 
@@ -539,20 +660,17 @@ class GeometricBackend:
         return validity(place, lambda margin: self._collisions(robot, attached, margin, **extra),
                         ends_ok, self.options.path_margin)
 
-    def valid_base_path(self, world: World, *, robot: str, start: Pose, goal: Pose) -> Verdict:
-        """A collision-free SE(2) path of the base from ``start`` to ``goal``, arms
-        tucked, carrying what the robot holds (OMPL RRT-Connect, dense re-check)."""
-        opt = self.options
-        ends = []
-        attached = []
-        for label, pose in (("start", start), ("goal", goal)):
-            attached = self.stage(world, robot, pose)
-            v = self._clear(robot, attached, f"{label} base pose: ")
-            if not v:
-                return v
-            ends.append(self._collisions(robot, attached, opt.path_margin))
-        # A held object rides with its (tucked) hand, which rides with the base.
-        mine = [(h, o) for h, o in attached if o == robot]
+    def _base_collisions(self, robot: str, mine: list[Attached], margin: float, **extra) -> list[tuple[str, str]]:
+        """Pairs closer than ``margin`` for a base move: the robot and what it holds
+        against the rest of the world. Pairs within the moving group (an arm and the
+        object it holds) cannot change while the base moves and are left to the end
+        poses' contact check."""
+        group = (f"{robot}/", *(h.obj for h, _ in mine))
+        return [p for p in self._collisions(robot, mine, margin, **extra)
+                if not all(n.startswith(group) for n in p)]
+
+    def _base_place(self, robot: str, mine: list[Attached]):
+        """A function putting the base at an (x, y, yaw) state, the held objects riding."""
         riders = [(h.obj, h.hand, h.grasp.inverse()) for h, _ in mine]
         staging = self._staging
 
@@ -561,40 +679,182 @@ class GeometricBackend:
             for obj, by, rel in riders:
                 staging.ride(obj, robot, by, rel)
 
-        plan_valid, dense_valid = self._validity(robot, place, mine, ends, moving_self=False)
-        s = (start.xyz[0], start.xyz[1], start.yaw)
-        g = (goal.xyz[0], goal.xyz[1], goal.yaw)
-        x0, x1, y0, y1 = self._bounds
-        pad = 1.5
-        bounds = (min(x0, s[0], g[0]) - pad, max(x1, s[0], g[0]) + pad,
-                  min(y0, s[1], g[1]) - pad, max(y1, s[1], g[1]) + pad)
+        return place
+
+    def floor_map(self, world: World, robot: str) -> FloorMap | None:
+        """The floor map of ``robot``'s base in ``world`` (arms in their travel
+        configuration, carrying what ``world`` says it holds), built on first use and
+        kept for every later base path in the same world (:mod:`skelcsp.backends._floor`);
+        None when the simulator gives no bounding boxes to build one from."""
+        key = (robot, world)
+        if key in self._floor_maps:
+            self._floor_maps.move_to_end(key)
+            return self._floor_maps[key]
+        opt = self.options
+        arms, _ = self._travel(robot, world.held)
+        attached = self.stage(world, robot, Pose(), arms)
+        mine = [(h, o) for h, o in attached if o == robot]
+        place = self._base_place(robot, mine)
+        extra = {"self_collisions": False} if self.sim.skips_self_collisions else {}
+
+        def check(state) -> bool:
+            place(state)
+            return not self._base_collisions(robot, mine, opt.base_clearance, **extra)
+
+        # With the base at the origin, heading zero, world boxes are base-frame boxes.
+        boxes = self.sim.bounding_boxes([robot] + [h.obj for h, _ in mine])
+        obstacles = scene_outlines(self.scene, [(n, p) for n, p in world.objects if p is not None])
+        for other in self.scene.robots:
+            if other != robot and boxes is not None:
+                theirs = self.sim.bounding_boxes([other] + [h.obj for h, o in attached if o == other])
+                boxes = None if theirs is None else boxes
+                obstacles += box_outlines(theirs or ())
+        built = None
+        if boxes:
+            base = self.robots[robot].base
+            exact = [] if base.urdf_is_base else [box_outline(base.size, (0.0, 0.0, base.size[2] / 2), 0.0)]
+            x0, x1, y0, y1 = self._bounds
+            pad = 1.5
+            heights = (0.0, max(b[1][2] for b in boxes) + opt.base_clearance)
+            built = FloorMap((x0 - pad, x1 + pad, y0 - pad, y1 + pad), opt.floor_resolution, opt.floor_headings,
+                             opt.base_clearance, check, box_outlines(boxes), obstacles, exact,
+                             turn_radius=self._turn_radius(robot, mine, boxes), heights=heights)
+        self._floor_maps[key] = built
+        while len(self._floor_maps) > _FLOOR_MAPS_KEPT:
+            self._floor_maps.popitem(last=False)
+        return built
+
+    def _turn_radius(self, robot: str, mine: list[Attached], boxes=None) -> float:
+        """How far the robot reaches from its base's centre in the floor plane: a turn of
+        the base by a radian moves its farthest point that far."""
+        if boxes:
+            return max(math.hypot(x, y) for lo, hi in boxes for x in (lo[0], hi[0]) for y in (lo[1], hi[1]))
         desc = self.robots[robot]
         radius = math.hypot(desc.base.size[0], desc.base.size[1]) / 2
         for h, _ in mine:
             t = self._tuck_rel[(robot, h.hand)].xyz
             radius = max(radius, math.hypot(t[0], t[1]) + 0.1)
-        result = planning.plan_se2(plan_valid, s, g, bounds, timeout=opt.path_timeout,
-                                   dense_valid=dense_valid, step=opt.base_step,
-                                   dense_step=opt.base_dense_step, radius=radius,
-                                   attempts=opt.path_attempts, shortcuts=base_vias(s, g))
+        return radius
+
+    def valid_base_path(self, world: World, *, robot: str, start: Pose, goal: Pose) -> Verdict:
+        """A collision-free SE(2) path of the base from ``start`` to ``goal``, arms in
+        their travel configuration, carrying what the robot holds, keeping
+        ``base_clearance`` from everything: the straight motion, else a path on the floor
+        map (which also proves "not connected at its resolution"), else OMPL RRT-Connect
+        within the counted budget; every path re-checked densely."""
+        opt = self.options
+        arms, bad = self._travel(robot, world.held)
+        if bad is not None:
+            return bad
+        ends = []
+        attached = []
+        for label, pose in (("start", start), ("goal", goal)):
+            attached = self.stage(world, robot, pose, arms)
+            v = self._clear(robot, attached, f"{label} base pose: ")
+            if not v:
+                return v
+            ends.append(self._base_collisions(robot, [(h, o) for h, o in attached if o == robot],
+                                              opt.base_clearance))
+        mine = [(h, o) for h, o in attached if o == robot]
+        place = self._base_place(robot, mine)
+        extra = {"self_collisions": False} if self.sim.skips_self_collisions else {}
+        plan_valid, dense_valid = validity(
+            place, lambda margin: self._base_collisions(robot, mine, margin, **extra), ends,
+            opt.base_clearance, opt.base_clearance / 2)
+        s = (start.xyz[0], start.xyz[1], wrap_angle(start.yaw))
+        g = (goal.xyz[0], goal.xyz[1], wrap_angle(goal.yaw))
+        radius = self._turn_radius(robot, mine)
+
+        def densify(a, b):
+            return planning.interpolate_se2(a, b, opt.base_dense_step, radius)
+
+        def free_motion(a, b) -> bool:
+            return planning.all_valid(densify(a, b), dense_valid)
+
+        # A free straight motion or one-waypoint detour needs no map (most moves); the
+        # order is fixed, so a verdict never depends on which maps exist already.
+        via = (s, g) if free_motion(s, g) else planning.first_shortcut(s, g, base_vias(s, g), densify, dense_valid)
+        if via is not None:
+            result = planning.PlanResult(via, direct=True)
+        else:
+            floor = self.floor_map(world, robot)
+            shortcuts: list = []
+            if floor is not None and floor.covers(s) and floor.covers(g):
+                at_start = self._attach(floor, s, free_motion)
+                at_goal = self._attach(floor, g, lambda a, b: free_motion(b, a))
+                if at_start and at_goal:
+                    if not set(at_start) & set(at_goal):
+                        return Verdict.fail(self._not_connected(floor, s, g, at_goal))
+                    shortcuts.append(lambda: self._floor_path(floor, s, g, at_start, at_goal, free_motion))
+            x0, x1, y0, y1 = self._bounds
+            pad = 1.5
+            bounds = (min(x0, s[0], g[0]) - pad, max(x1, s[0], g[0]) + pad,
+                      min(y0, s[1], g[1]) - pad, max(y1, s[1], g[1]) + pad)
+            result = planning.plan_se2(plan_valid, s, g, bounds, budget=opt.path_budget,
+                                       dense_valid=dense_valid, step=opt.base_step,
+                                       dense_step=opt.base_dense_step, radius=radius,
+                                       attempts=opt.path_attempts, shortcuts=shortcuts, straight=False)
         if not result.found:
-            return Verdict.fail(result.reason)
+            return Verdict.fail(f"base path: {result.reason}")
         # The dense re-check steps at most base_dense_step in translation and that much
         # of the sweep radius's arc in yaw.
         step = opt.base_dense_step
         return Verdict.ok(path=result.path, resolution=(step, step, step / radius))
 
+    @staticmethod
+    def _attach(floor: FloorMap, state, motion_ok) -> dict[int, tuple]:
+        """The floor map's components that ``state`` reaches by a straight motion to a
+        free node nearby: component label -> the nearest such node."""
+        out: dict[int, tuple] = {}
+        labels = floor.labels
+        for node in floor.nearby(state):
+            lab = int(labels[node])
+            if lab not in out and motion_ok(state, floor.state(node)):
+                out[lab] = node
+        return out
+
+    @staticmethod
+    def _floor_path(floor: FloorMap, s, g, at_start: dict, at_goal: dict, motion_ok):
+        """Waypoints of a floor map path from ``s`` to ``g``: the lattice path's corners,
+        then shortened greedily where a straight motion is free; None without one."""
+        common = sorted(set(at_start) & set(at_goal))
+        nodes = floor.path([at_start[c] for c in common], [at_goal[c] for c in common], g[:2])
+        if nodes is None:
+            return None
+        states = [s] + [floor.state(n) for n in _corners(nodes)] + [g]
+        out = [s]
+        i = 0
+        while i < len(states) - 1:
+            j = len(states) - 1
+            while j > i + 1 and not motion_ok(states[i], states[j]):
+                j -= 1
+            out.append(states[j])
+            i = j
+        return out[1:-1]
+
+    def _not_connected(self, floor: FloorMap, s, g, at_goal: dict) -> str:
+        """Why no base path exists at the floor map's resolution, and where."""
+        at = f"not connected at {floor.resolution:g} m, {floor.headings} headings"
+        way = floor.widest_way(s[:2], g[:2], floor.heights)
+        if way is None:
+            x0, x1, y0, y1 = floor.region(next(iter(at_goal.values())))
+            return f"base path: goal region x {x0:.2f}..{x1:.2f}, y {y0:.2f}..{y1:.2f} closed off ({at})"
+        width, (x, y) = way
+        return f"base path: {at}; the widest way narrows to {width:.2f} m at ({x:.2f}, {y:.2f})"
+
     def valid_hand_path(self, world: World, *, robot: str, hand: str, base: Pose,
                         start: Pose | str, goal: Pose | str) -> Verdict:
         """A collision-free joint-space path of ``hand``'s arm at ``base`` between the IK
-        configurations of ``start`` and ``goal`` (either may be :data:`TUCK`), carrying
-        what ``world`` says the hand holds (OMPL RRT-Connect, dense re-check)."""
+        configurations of ``start`` and ``goal`` (either may be :data:`TUCK`: the travel
+        configuration), carrying what ``world`` says the hand holds, within its tilt
+        bound of upright (the straight motion, shortcuts, else OMPL RRT-Connect within
+        the counted budget; dense re-check)."""
         return self._hand_path(world, robot, hand, base, start, goal, {})
 
     def valid_hand_path_beside(self, world: World, *, robot: str, other: str, other_pose: Pose,
                                hand: str, base: Pose, start: Pose | str, goal: Pose | str) -> Verdict:
         """:meth:`valid_hand_path` with the ``other`` hand's arm at its IK configuration
-        for ``other_pose`` (what it holds with it) instead of tucked."""
+        for ``other_pose`` (what it holds with it) instead of its travel configuration."""
         if other == hand:
             return Verdict.fail(f"{hand} cannot stay put while it moves")
         q = self.arm_ik(robot, other, base, other_pose)
@@ -605,27 +865,43 @@ class GeometricBackend:
     def _hand_path(self, world: World, robot: str, hand: str, base: Pose, start: Pose | str,
                    goal: Pose | str, fixed: dict[str, Config]) -> Verdict:
         """The path of ``hand``'s arm, the arms of ``fixed`` (hand -> configuration) held
-        there and every other arm tucked."""
+        there and every other arm in its travel configuration."""
         opt = self.options
+        travel, bad = self._travel(robot, world.held, skip=hand)
+        if bad is not None:
+            return bad
+        travel.update(fixed)
+        mine = world.held_by(hand) if self._staging.owner(hand, robot) == robot else None
+        bound = None if mine is None else self._tilt(mine.obj)
         configs = []
         for label, pose in (("start", start), ("goal", goal)):
             if isinstance(pose, str):
                 if pose != TUCK:
                     raise ValueError(f"hand pose {pose!r} is neither a Pose nor TUCK")
-                configs.append(self._staging.tuck(robot, hand))
+                if mine is None:
+                    configs.append(self._staging.tuck(robot, hand))
+                    continue
+                q = self._carry.config(robot, hand, mine.obj, mine.grasp, bound)
+                if q is None:
+                    return Verdict.fail(_no_carry(mine.obj, bound))
+                configs.append(q)
                 continue
             q = self._ik.solve(robot, hand, base, pose)
             if q is None:
                 return Verdict.fail(f"no IK solution for the {label} hand pose "
                                     f"({opt.ik_restarts} restarts)")
             configs.append(q)
+        upright = self._upright(robot, hand, mine, bound)
         ends = []
         attached = []
         for label, q in zip(("start", "goal"), configs):
-            attached = self.stage(world, robot, base, {**fixed, hand: q})
+            attached = self.stage(world, robot, base, {**travel, hand: q})
             v = self._clear(robot, attached, f"{label} configuration: ")
             if not v:
                 return v
+            if not upright(q):
+                return Verdict.fail(f"{mine.obj} tilts more than {math.degrees(bound):.0f}° "
+                                    f"at the {label} configuration")
             ends.append(self._collisions(robot, attached, opt.path_margin))
         resolution = (opt.joint_dense_step,) * len(configs[0])
         if configs[0] == configs[1]:
@@ -640,17 +916,66 @@ class GeometricBackend:
                 staging.ride(obj, robot, hand, rel)
 
         plan_valid, dense_valid = self._validity(robot, place, attached, ends)
+        if bound is not None:
+            plan_valid = _both(plan_valid, upright)
+            dense_valid = _both(dense_valid, upright)
         seeds = self._ik.seeds(robot, hand)
         shortcuts = [[seed] for seed in seeds if seed not in configs]
         shortcuts += pose_detours(*configs, seeds)
         shortcuts += joint_detours(*configs)
         if not isinstance(start, str) and not isinstance(goal, str):
             shortcuts.insert(0, lambda: self._ik.cartesian(robot, hand, base, start, goal, configs))
+        if bound is not None:
+            # To and from the carry configuration: the straight joint motion, turned
+            # back upright by IK where it tilts the object, from either end.
+            up = mine.grasp.inverse().rotation()[:, 2]
+
+            def backwards():
+                line = self._ik.upright_line(robot, hand, base, configs[::-1], up, bound)
+                return None if line is None else line[::-1]
+
+            shortcuts[:0] = [lambda: self._ik.upright_line(robot, hand, base, configs, up, bound), backwards]
         result = planning.plan_joints(plan_valid, configs[0], configs[1],
-                                      self.sim.arm_limits(robot, hand), timeout=opt.path_timeout,
+                                      self.sim.arm_limits(robot, hand), budget=opt.path_budget,
                                       dense_valid=dense_valid, step=opt.joint_step,
                                       dense_step=opt.joint_dense_step, attempts=opt.path_attempts,
                                       shortcuts=shortcuts)
         if not result.found:
             return Verdict.fail(result.reason)
         return Verdict.ok(path=result.path, resolution=resolution)
+
+    def _upright(self, robot: str, hand: str, held: Held | None, bound: float | None):
+        """A test of the arm's configuration now: the object ``held`` stays within
+        ``bound`` of upright (always true without either)."""
+        if held is None or bound is None:
+            return lambda q: True
+        z_in_hand = held.grasp.inverse().rotation()[:, 2]
+        least = math.cos(bound) - 1e-9
+
+        def upright(q) -> bool:
+            self._staging.arm(robot, hand, tuple(q))
+            return float(self.sim.end_effector(robot, hand).rotation()[2] @ z_in_hand) >= least
+
+        return upright
+
+
+def _both(first, second):
+    def valid(state) -> bool:
+        return first(state) and second(state)
+    return valid
+
+
+def _no_carry(obj: str, bound: float) -> str:
+    return f"no carry configuration keeps {obj} within {math.degrees(bound):.0f}° of upright"
+
+
+def _corners(nodes: list[tuple]) -> list[tuple]:
+    """The nodes of a lattice path where its direction changes (ends included)."""
+    if len(nodes) <= 2:
+        return list(nodes)
+    out = [nodes[0]]
+    for a, b, c in zip(nodes, nodes[1:], nodes[2:]):
+        if tuple(y - x for x, y in zip(a, b)) != tuple(y - x for x, y in zip(b, c)):
+            out.append(b)
+    out.append(nodes[-1])
+    return out

@@ -427,6 +427,29 @@ class BackendContract:
         assert not v and "collides" in v.reason
         assert two_arms.valid_hand_path(world, hand=RECEIVER, start=TUCK, goal=same, **args)
 
+    # -- carrying upright -------------------------------------------------------------------
+    def test_a_side_grasp_has_an_upright_carry(self, backend, world, obj_pose, grasp):
+        v = backend.upright_carry(world, robot=ROBOT, hand=HAND, obj=OBJ, obj_pose=obj_pose, grasp=grasp)
+        assert v, v.reason
+        if not hasattr(backend, "travel_arm"):
+            pytest.skip(f"{self.backend_name} offers no travel_arm helper")
+        held = self.holding(world)
+        q = backend.travel_arm(held, ROBOT, HAND)
+        carried = backend.hand_pose_at(ROBOT, HAND, Pose(), q) * side_grasp(math.pi).inverse()
+        # box1's z axis within 15 degrees (its default tilt bound) of the vertical.
+        assert carried.rotation()[2, 2] >= math.cos(math.radians(15.0))
+        assert backend.travel_arm(world, ROBOT, HAND) == tuple(load_robot("mobile-panda").hands[HAND].tuck)
+
+    def test_a_hand_path_that_would_tip_the_held_object_fails(self, backend, world, front, grasp):
+        held = self.holding(world)
+        post = Pose((0.0, 0.0, 0.1)) * grasp
+        # The same hand position, the hand rolled a quarter turn about its approach: box1
+        # would lie on its side, beyond its 15 degree bound.
+        rolled = post * Pose.from_axis_angle((0, 0, 1), math.pi / 2)
+        v = backend.valid_hand_path(held, robot=ROBOT, hand=HAND, base=front, start=post, goal=rolled)
+        assert not v and short(v)
+        assert OBJ in v.reason and "tilt" in v.reason
+
     # -- paths --------------------------------------------------------------------------
     def test_base_path_through_free_space_holds(self, backend, world, front):
         assert backend.valid_base_path(world, robot=ROBOT, start=Pose(), goal=front)
@@ -438,7 +461,7 @@ class BackendContract:
         v = backend.valid_base_path(world, robot=ROBOT, start=Pose(), goal=inside)
         assert not v and short(v)
         # The goal itself is free: the walls, not the pose, make it infeasible.
-        assert "goal" not in v.reason
+        assert not v.reason.startswith("goal")
 
     def test_base_path_into_the_table_fails_naming_it(self, backend, world):
         v = backend.valid_base_path(world, robot=ROBOT, start=Pose(), goal=Pose.from_xy_yaw(1.0, 0.0, 0.0))

@@ -35,8 +35,8 @@ def test_arm_motions_end_at_the_configurations_the_hand_poses_were_checked_with(
             continue
         goal = t.constraint.split("(")[1].split(")")[0].split(", ")[-1]
         binding = result.bindings.get(goal)
-        if binding is None:     # the tuck
-            assert t.waypoints[-1] == pytest.approx(compiled.model.robots[t.robot].hands[t.hand].tuck)
+        if binding is None:     # the travel configuration: the tuck, or the carry of what it holds
+            assert t.waypoints[-1] == pytest.approx(backend.travel_arm(t.world, t.robot, t.hand))
             continue
         goals += 1
         configuration = binding["configuration"]

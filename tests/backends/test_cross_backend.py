@@ -38,7 +38,7 @@ def test_verify_on_the_builtin_example_finds_no_disagreement(solve, against):
     code, out = _finish(_start("verify", "--backend", solve, "--against", against))
     assert out["status"] == "feasible"
     assert (out["solved_on"], out["checked_on"]) == (solve, against)
-    assert out["constraints"] == 19            # every constraint of Table 2's skeleton
+    assert out["constraints"] == 20            # every constraint of Table 2's skeleton
     assert out["disagreements"] == []
     assert code == 0
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from skelcsp.backends import TUCK, World
@@ -15,6 +16,7 @@ from skelcsp.backends.simulator import Simulator
 from skelcsp.plugins import load_robot
 from skelcsp.plugins.testing import HAND, OBJ, ROBOT, BackendContract, contract_scene, facing, side_grasp
 from skelcsp.schemas.geometry import Pose
+from skelcsp.schemas.scene import Scene
 
 
 class CountingSimulator(PyBulletSimulator):
@@ -49,6 +51,7 @@ class PlainSimulator(PyBulletSimulator):
     skips_self_collisions = False
     set_object_relative = Simulator.set_object_relative   # the protocol's defaults
     proximity = Simulator.proximity
+    bounding_boxes = Simulator.bounding_boxes
 
     def __init__(self):
         super().__init__()
@@ -183,3 +186,138 @@ def test_a_simulator_class_must_be_a_simulator(scene):
 
     with pytest.raises(TypeError, match="Simulator"):
         Broken(scene, _robots(scene))
+
+
+# -- base clearance, floor maps, reach ---------------------------------------------------
+def _scene(**extra) -> Scene:
+    """The mobile Panda before a table with box1 on it, plus ``extra`` obstacles and planes."""
+    data = {
+        "robots": {ROBOT: {"plugin": "mobile-panda", "base": [-1.5, 0.0, 0.0]}},
+        "planes": {"table1": {"center": [1.0, 0.0], "size": [0.6, 0.8], "height": 0.6}},
+        "objects": {OBJ: {"shape": "box", "size": [0.05, 0.05, 0.12], "on": "table1", "xy": [0.8, 0.0]}},
+        "obstacles": {},
+    }
+    for key, more in extra.items():
+        data[key].update(more)
+    return Scene.model_validate(data)
+
+
+def _world(scene) -> World:
+    return World(tuple((n, Pose(scene.body_center(n))) for n in scene.objects))
+
+
+def test_a_base_pose_touching_a_post_face_to_face_is_refused():
+    front = Pose.from_xy_yaw(0.2, 0.0, 0.0)            # base box x -0.05..0.45, y -0.25..0.25
+    for gap, holds in ((0.0, False), (0.02, False), (0.04, True)):
+        post = {"post": {"shape": "box", "size": [0.1, 0.1, 0.5], "xyz": [0.2, 0.25 + 0.05 + gap, 0.25]}}
+        scene = _scene(obstacles=post)
+        with PyBulletBackend(scene, _robots(scene)) as b:
+            v = b.reachable_base_pose(_world(scene), robot=ROBOT, obj=OBJ, obj_pose=Pose(scene.body_center(OBJ)),
+                                      base=front)
+            assert bool(v) == holds, (gap, v.reason)
+            if not holds:
+                assert "post" in v.reason
+        if gap == 0.02:
+            with PyBulletBackend(scene, _robots(scene), base_clearance=0.01) as b:
+                assert b.reachable_base_pose(_world(scene), robot=ROBOT, obj=OBJ,
+                                             obj_pose=Pose(scene.body_center(OBJ)), base=front)
+
+
+def _doorway(width: float) -> Scene:
+    """A wall across the floor at x = -0.5 (and a room closing it) with a doorway of
+    ``width`` at y = 0.5..0.5 + width: the robot starts behind it."""
+    h, t = 1.0, 0.1
+    y0, y1 = 0.5, 0.5 + width
+    walls = {
+        "wall_s": {"shape": "box", "size": [t, y0 + 2.0, h], "xyz": [-0.5, (y0 - 2.0) / 2, h / 2]},
+        "wall_n": {"shape": "box", "size": [t, 2.0 - y1, h], "xyz": [-0.5, (y1 + 2.0) / 2, h / 2]},
+        "room_n": {"shape": "box", "size": [4.2, t, h], "xyz": [-0.5, 2.05, h / 2]},
+        "room_s": {"shape": "box", "size": [4.2, t, h], "xyz": [-0.5, -2.05, h / 2]},
+        "room_e": {"shape": "box", "size": [t, 4.0, h], "xyz": [1.55, 0.0, h / 2]},
+        "room_w": {"shape": "box", "size": [t, 4.0, h], "xyz": [-2.55, 0.0, h / 2]},
+    }
+    return _scene(obstacles=walls)
+
+
+def test_a_doorway_the_base_fits_through_is_found_and_one_it_does_not_is_not_connected():
+    goal = Pose.from_xy_yaw(0.2, 0.0, 0.0)
+    wide = _doorway(0.75)
+    with PyBulletBackend(wide, _robots(wide)) as b:
+        world = _world(wide)
+        v = b.valid_base_path(world, robot=ROBOT, start=Pose.from_xy_yaw(-1.5, 0.0, 0.0), goal=goal)
+        assert v, v.reason
+        (floor,) = b._floor_maps.values()       # the straight motion hits the wall: a map was needed
+        # Another query in the same world reads the same map.
+        assert b.valid_base_path(world, robot=ROBOT, start=Pose.from_xy_yaw(-1.5, -1.0, 0.0), goal=goal)
+        assert list(b._floor_maps.values()) == [floor]
+        # What the outlines decided agrees with the simulator's check.
+        rng = np.random.default_rng(0)
+        decided = np.argwhere(floor.status != 0)
+        for node in decided[rng.choice(len(decided), 300, replace=False)]:
+            node = tuple(int(v) for v in node)
+            assert floor._check(floor.state(node)) == (floor.status[node] == 1), node
+    narrow = _doorway(0.40)
+    with PyBulletBackend(narrow, _robots(narrow)) as b:
+        v = b.valid_base_path(_world(narrow), robot=ROBOT, start=Pose.from_xy_yaw(-1.5, 0.0, 0.0), goal=goal)
+        assert not v
+        assert v.reason.startswith("base path: not connected at 0.05 m, 16 headings")
+        assert "narrows to 0.40 m" in v.reason
+
+
+def test_the_narrow_passage_example_is_infeasible_on_the_base_path():
+    import skelcsp
+    from skelcsp.schemas.load import builtin
+
+    result = skelcsp.check(builtin("examples/table2.yaml"), scene=builtin("examples/narrow-passage.yaml"))
+    assert result.status == "infeasible"
+    assert result.failure["variable"] == "Breach"
+    assert "validBasePath" in {c["predicate"] for c in result.failure["constraints"]}
+    assert any(line.startswith(f"{n}x validBasePath: base path: not connected at 0.05 m")
+               and "narrows to 0.40 m at (0.00, 1.00)" in line
+               for line in result.to_dict()["details"] for n in range(1, 17))
+
+
+def test_reach_comes_from_the_kinematic_chain_and_is_kept_on_disk(tmp_path, monkeypatch):
+    from skelcsp.backends._reach import ArmIK
+
+    monkeypatch.setenv("SKELCSP_CACHE_DIR", str(tmp_path))
+    scene = contract_scene()
+    with PyBulletBackend(scene, _robots(scene)) as b:
+        reach = b._ik.reach(ROBOT, HAND)
+    # The Panda stretched: 1.19 m from link0 to the flange, and the hand beyond it.
+    assert 1.2 < reach < 1.4
+    (kept,) = (tmp_path / "reach").iterdir()
+    assert kept.suffix == ".json"
+
+    def refuse(*args):
+        raise AssertionError("computed again")
+
+    monkeypatch.setattr(ArmIK, "_compute_reach", refuse)
+    with PyBulletBackend(scene, _robots(scene)) as b:
+        assert b._ik.reach(ROBOT, HAND) == reach
+
+
+def test_an_object_on_a_shelf_the_arm_reaches_is_within_reach():
+    # The fixed 0.85 m radius from the mount refused this object on a 1.1 m shelf, near its
+    # edge, which IK reaches collision-free.
+    scene = _scene(planes={"shelf": {"center": [-1.0, -1.0], "size": [0.4, 0.6], "height": 1.1}},
+                   objects={"high": {"shape": "box", "size": [0.05, 0.05, 0.12], "on": "shelf", "xy": [-1.1, -1.0]}})
+    obj = Pose(scene.body_center("high"))
+    base = facing(obj.xyz[:2], 0.6, math.pi)
+    with PyBulletBackend(scene, _robots(scene)) as b:
+        world = _world(scene)
+        assert b.reachable_base_pose(world, robot=ROBOT, obj="high", obj_pose=obj, base=base)
+        v = b.graspable_hand_pose(world, robot=ROBOT, hand=HAND, obj="high", obj_pose=obj, base=base,
+                                  hand_pose=obj * side_grasp(math.pi))
+        assert v, v.reason
+
+
+def test_an_object_that_does_not_care_how_it_is_held_travels_tucked():
+    scene = contract_scene()
+    relaxed = scene.model_copy(update={"objects": {**scene.objects,
+                                                   OBJ: scene.objects[OBJ].model_copy(update={"tilt": None})}})
+    held = BackendContract().holding(_world(scene))
+    with PyBulletBackend(relaxed, _robots(relaxed)) as b:
+        assert b.travel_arm(held, ROBOT, HAND) == tuple(load_robot("mobile-panda").hands[HAND].tuck)
+    with PyBulletBackend(scene, _robots(scene)) as b:
+        assert b.travel_arm(held, ROBOT, HAND) != tuple(load_robot("mobile-panda").hands[HAND].tuck)

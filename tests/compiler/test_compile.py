@@ -51,7 +51,7 @@ def test_constraints_follow_table6():
     assert [c["variables"] for c in by_pred["placeableObjectPose"]] == [["Oplace"]]
     # unary constraints are the ones node consistency handles (section 4.2)
     unary = sorted(c["predicate"] for c in d["constraints"] if len(c["scope"]) == 1)
-    assert unary == ["placeableObjectPose", "reachableBasePose", "validBasePath"]
+    assert unary == ["placeableObjectPose", "reachableBasePose", "uprightCarry", "validBasePath"]
     assert len(by_pred["validHandPath"]) == 8 and len(by_pred["validBasePath"]) == 2
     kinds = {c["predicate"]: c["kind"] for c in d["constraints"]}
     assert kinds["validHandPath"] == kinds["validBasePath"] == "path"
