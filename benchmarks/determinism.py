@@ -32,18 +32,23 @@ def _untimed(value):
     return value
 
 
+def skelcsp_json(args: list[str]) -> tuple[float, dict]:
+    """Run ``skelcsp ARGS --json`` in a fresh process: its wall time from process start and
+    its output (exits 0 and 1 are verdicts; any other stops the benchmark)."""
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "skelcsp", *args, "--json"], capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    if done.returncode not in (0, 1):
+        sys.exit(f"skelcsp {' '.join(args)} failed (exit {done.returncode}):\n{done.stderr}")
+    return wall, json.loads(done.stdout)
+
+
 def run(example: str, backend: str) -> tuple[float, dict]:
     from skelcsp.schemas.load import builtin
 
     skeleton, scene = example.split(":")
-    cmd = [sys.executable, "-m", "skelcsp", "check", str(builtin(skeleton)), "--scene", str(builtin(scene)),
-           "--backend", backend, "--json", "--quiet"]
-    start = time.perf_counter()
-    done = subprocess.run(cmd, capture_output=True, text=True)
-    wall = time.perf_counter() - start
-    if done.returncode not in (0, 1):
-        sys.exit(f"{example}: skelcsp failed (exit {done.returncode}):\n{done.stderr}")
-    return wall, json.loads(done.stdout)
+    return skelcsp_json(["check", str(builtin(skeleton)), "--scene", str(builtin(scene)),
+                         "--backend", backend, "--quiet"])
 
 
 def main(argv: list[str] | None = None) -> int:

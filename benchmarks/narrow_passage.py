@@ -12,20 +12,10 @@ assertions: this is not a test.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
-import subprocess
 import sys
-import time
 
-
-def _run(cmd: list[str]) -> tuple[float, dict]:
-    start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "skelcsp", *cmd, "--json"], capture_output=True, text=True)
-    wall = time.perf_counter() - start
-    if done.returncode not in (0, 1):
-        sys.exit(f"skelcsp {' '.join(cmd)} failed (exit {done.returncode}):\n{done.stderr}")
-    return wall, json.loads(done.stdout)
+from determinism import skelcsp_json   # the benchmark next to this one
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -42,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, cmd in (("check", check), ("plan", plan)):
         walls, out = [], {}
         for _ in range(args.runs):
-            wall, out = _run(cmd)
+            wall, out = skelcsp_json(cmd)
             walls.append(wall)
         print(f"skelcsp {name}: median {statistics.median(walls):.1f} s wall ({', '.join(f'{w:.1f}' for w in walls)})")
         if name == "check":
