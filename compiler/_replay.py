@@ -67,7 +67,9 @@ def _steps(trajectory, linear_step: float, angular_step: float) -> list[int]:
     for a, b in zip(trajectory.waypoints, trajectory.waypoints[1:]):
         lin = math.sqrt(sum((b[i] - a[i]) ** 2 for i in metres))
         ang = max((abs(b[i] - a[i]) for i in radians), default=0.0)
-        steps.append(max(1, math.ceil(max(lin / linear_step, ang / angular_step) - 1e-9)))
+        n = max(lin / linear_step, ang / angular_step)
+        # A jump of 1e308 overflows to infinity: more than any replay may take, as told.
+        steps.append(max(1, math.ceil(n - 1e-9)) if n <= MAX_REPLAY_STATES else MAX_REPLAY_STATES + 1)
     return steps
 
 
@@ -102,8 +104,9 @@ def replay(trajectories, backend, *, linear_step: float = LINEAR_STEP, angular_s
                            "it checks skeletons but cannot replay trajectories")
     total = sum(state_count(t, linear_step, angular_step) for t in trajectories)
     if total > MAX_REPLAY_STATES:
-        raise SkelcspError(f"replaying at {linear_step:g} m and {math.degrees(angular_step):g} degrees takes "
-                           f"{total:,} states, more than {MAX_REPLAY_STATES:,}: give a coarser resolution")
+        raise SkelcspError(f"replaying at {linear_step:g} m and {math.degrees(angular_step):g} degrees would take "
+                           f"more than {MAX_REPLAY_STATES:,} states: give a coarser resolution, or trajectories "
+                           "whose waypoints are nearer each other")
     reports = []
     for trajectory in trajectories:
         report = ReplayReport(trajectory.constraint, trajectory.step, trajectory.kind, 0, horizon, horizon)
