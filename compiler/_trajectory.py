@@ -341,7 +341,7 @@ def read_trajectories(data, name: str = "<trajectories>") -> tuple[dict, Scene, 
     for i, entry in enumerate(data.get("trajectories") or []):
         try:
             trajectories.append(Trajectory.from_dict(entry))
-        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as exc:   # 1e400 as an int
             raise InputError([Diagnostic(name, None, None, f"trajectories[{i}]", f"not a trajectory: {exc}",
                                          hint)]) from None
     problems = _names_problems(trajectories, scene, name, hint)
