@@ -12,7 +12,10 @@ descending from the tuck. A candidate counts if the object touches no link of th
 but the gripper's; the first that reaches no more than :data:`CARRY_REACH_OUT` out of
 the base's footprint is taken (a carry configuration is what every base move of the
 robot drives around), else the one reaching out least. The choice
-is a function of the robot, hand, object and grasp alone, and is memoized.
+is a function of the robot, hand, object and grasp alone (and the backend's seed, which
+draws the IK restarts), and is memoized, in memory and on disk next to the reach bounds
+(:func:`~skelcsp.backends._reach.cache_dir`) under a digest of everything it depends on:
+a search costs up to 48 IK solves, and every grasp candidate of every object asks one.
 
 The tilt of an object is the angle between its z axis and the vertical (objects stand
 on their z axis in scenes and placements).
@@ -20,12 +23,15 @@ on their z axis in scenes and placements).
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
+import os
 from typing import Callable
 
 import numpy as np
 
-from skelcsp.backends._reach import ArmIK, mount_point
+from skelcsp.backends._reach import ArmIK, cache_dir, mount_point
 from skelcsp.backends.simulator import Config
 from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
@@ -37,6 +43,8 @@ CARRY_TURNS = 8
 #: How far out of its base's footprint a carry configuration may reach and be taken at
 #: once, m; beyond it the search goes on for the one reaching out least.
 CARRY_REACH_OUT = 0.05
+# Bumped whenever the choice is made differently: old cache entries are then ignored.
+_CARRY_VERSION = 1
 
 
 def tilt(obj_rotation: np.ndarray) -> float:
@@ -50,15 +58,19 @@ class Carry:
     ``tucked`` maps (robot, hand) to the tucked end effector in the base frame; ``fit``
     answers, with the arm at a configuration and the object held by ``rel``, None when the
     object touches a link of the robot but the gripper's, else how far the robot reaches
-    out of its base's footprint (m, 0 inside it).
+    out of its base's footprint (m, 0 inside it). ``context`` (robot, hand, object) names
+    what else the choice depends on (the engine, the robot's files, the object's shape,
+    the seed); with it, choices are kept on disk.
     """
 
     def __init__(self, ik: ArmIK, robots: dict[str, RobotDescription], tucked: dict[tuple[str, str], Pose],
-                 fit: Callable[[str, str, str, Pose, Config], float | None]):
+                 fit: Callable[[str, str, str, Pose, Config], float | None],
+                 context: Callable[[str, str, str], str] | None = None):
         self._ik = ik
         self._robots = robots
         self._tucked = tucked
         self._fit = fit
+        self._context = context
         self._memo: dict[tuple, Config | None] = {}
 
     def config(self, robot: str, hand: str, obj: str, rel: Pose, bound: float | None) -> Config | None:
@@ -72,8 +84,35 @@ class Carry:
         if key in self._memo:
             return self._memo[key]
         held_tucked = self._tucked[(robot, hand)] * rel.inverse()
-        found = tuck if tilt(held_tucked.rotation()) <= bound else self._search(robot, hand, obj, rel, held_tucked)
+        if tilt(held_tucked.rotation()) <= bound:
+            found = tuck
+        else:
+            found = self._stored(robot, hand, obj, rel, bound, lambda: self._search(robot, hand, obj, rel, held_tucked))
         self._memo[key] = found
+        return found
+
+    def _stored(self, robot: str, hand: str, obj: str, rel: Pose, bound: float, search) -> Config | None:
+        """``search()``'s answer, from the disk cache when it holds it."""
+        if self._context is None:
+            return search()
+        h = hashlib.blake2b(digest_size=16)
+        h.update(repr((self._context(robot, hand, obj), rel.xyz, rel.quat, bound, CARRY_TURNS,
+                       CARRY_REACH_OUT, _CARRY_VERSION)).encode())
+        path = cache_dir() / "carry" / f"{h.hexdigest()}.json"
+        try:
+            config = json.loads(path.read_text())["config"]
+            return None if config is None else tuple(float(v) for v in config)
+        except (OSError, ValueError, KeyError, TypeError):
+            pass
+        found = search()
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps({"robot": robot, "hand": hand, "object": obj,
+                                       "config": None if found is None else list(found)}))
+            os.replace(tmp, path)
+        except OSError:
+            pass   # a read-only cache costs the search next time, nothing else
         return found
 
     def _search(self, robot: str, hand: str, obj: str, rel: Pose, held_tucked: Pose) -> Config | None:
@@ -92,7 +131,7 @@ class Carry:
         for place in places:
             for k in turns:
                 upright = Pose.from_xy_yaw(float(place[0]), float(place[1]), first + k * step, z=float(place[2]))
-                q = self._ik.solve(robot, hand, Pose(), upright * rel, first=tuck)
+                q = self._ik.solve(robot, hand, Pose(), upright * rel)
                 if q is None:
                     continue
                 out = self._fit(robot, hand, obj, rel, q)

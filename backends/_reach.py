@@ -35,7 +35,7 @@ from skelcsp.backends.simulator import Config
 from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 
-__all__ = ["ArmIK", "mount_point", "cache_dir", "REACH_SAMPLES", "REACH_MARGIN"]
+__all__ = ["ArmIK", "mount_point", "cache_dir", "robot_digest", "REACH_SAMPLES", "REACH_MARGIN"]
 
 #: Joint configurations sampled for a hand's reach bound, and what is added to the largest
 #: distance found, m.
@@ -260,6 +260,84 @@ class ArmIK:
             return None
         return waypoints
 
+    def carried_route(self, robot: str, hand: str, base: Pose, configs: tuple[Config, Config],
+                      up: np.ndarray, rise: float | None, step: float = 0.02,
+                      turn_step: float = 0.05) -> list[Config] | None:
+        """Waypoints carrying the hand's object exactly upright -- ``up`` (its z axis in
+        the hand's frame) vertical -- between the hand poses of ``configs``: along the
+        straight line (``rise`` None) or up ``rise`` m above the higher end, across and
+        down. The hand turns about the vertical only, from the start's heading to the
+        goal's; each waypoint is one IK descent from the previous one. None when a
+        descent fails, a joint jumps more than 0.3 rad, or the route does not end near
+        the goal configuration; the path's checks decide whether the result is kept.
+
+        A joint-space search for an upright path looks for a thin set (the tilt bound)
+        in 7 dimensions and wastes its budget; along this route the object is upright
+        by construction, so what remains to check is collisions.
+        """
+        if not self._sim.single_descent_ik:
+            return None
+        staging = self._staging
+        staging.base(robot, base)
+        ends = []
+        for q in configs:
+            staging.arm(robot, hand, q)
+            ends.append(self._sim.end_effector(robot, hand))
+        vertical = np.array([0.0, 0.0, 1.0])
+
+        def upright(ee: Pose) -> np.ndarray:
+            """The hand's rotation turned (least) so that ``up`` is vertical."""
+            u = ee.rotation() @ up
+            axis = np.cross(u, vertical)
+            norm = float(np.linalg.norm(axis))
+            angle = math.atan2(norm, float(u @ vertical))
+            if norm < 1e-9:
+                return np.asarray(ee.quat) if angle < 1.0 else None
+            return np.asarray((Pose.from_axis_angle(tuple(axis / norm), angle) * Pose((0.0, 0.0, 0.0), ee.quat)).quat)
+
+        qa, qb = upright(ends[0]), upright(ends[1])
+        if qa is None or qb is None:
+            return None
+        if float(np.dot(qa, qb)) < 0:
+            qb = -qb
+        a, b = np.asarray(ends[0].xyz), np.asarray(ends[1].xyz)
+        corners = [a, b]
+        if rise is not None:
+            top = max(a[2], b[2]) + rise
+            corners = [a, np.array([a[0], a[1], top]), np.array([b[0], b[1], top]), b]
+        legs = [float(np.linalg.norm(y - x)) for x, y in zip(corners, corners[1:])]
+        length = sum(legs)
+        turn = 2 * math.acos(min(1.0, abs(float(np.dot(qa, qb)))))
+        n = max(2, math.ceil(max(length / step, turn / turn_step)))
+        rng = random.Random(0)   # unused with restarts=0: each step is one descent
+        previous, goal_q = np.asarray(configs[0], float), np.asarray(configs[1], float)
+        waypoints = []
+        for i in range(1, n):
+            s = length * i / n
+            leg = 0
+            while leg < len(legs) - 1 and s > legs[leg]:
+                s -= legs[leg]
+                leg += 1
+            x, y = corners[leg], corners[leg + 1]
+            xyz = x + (y - x) * (s / legs[leg] if legs[leg] > 0 else 1.0)
+            target = Pose(tuple(float(v) for v in xyz), tuple(float(v) for v in _slerp(qa, qb, i / n)))
+            # Descending from a step along the joint line towards the goal configuration
+            # keeps the redundant arm's null space from drifting to another branch; from
+            # the previous waypoint, 2 cm away, when that descent does not converge.
+            ahead = previous + (goal_q - previous) / (n - i + 1)
+            for seed in (ahead, previous):
+                staging.arm(robot, hand, tuple(float(v) for v in seed))
+                q = staging.solve_ik(robot, hand, target, rng, restarts=0)
+                if q is not None and float(np.max(np.abs(np.asarray(q) - previous))) <= 0.3:
+                    break
+            else:
+                return None
+            previous = np.asarray(q, float)
+            waypoints.append(tuple(float(v) for v in q))
+        if float(np.max(np.abs(previous - np.asarray(configs[1], float)))) > 0.3:
+            return None
+        return waypoints
+
     def cartesian(self, robot: str, hand: str, base: Pose, start: Pose, goal: Pose,
                   configs: tuple[Config, Config], limits: tuple[float, float] = (0.3, 0.5)) -> list[Config] | None:
         """Waypoints moving the hand along the straight line (and shortest rotation) from
@@ -300,6 +378,16 @@ class ArmIK:
         if float(np.max(np.abs(previous - np.asarray(configs[1])))) > 0.3:
             return None
         return waypoints
+
+
+def robot_digest(desc: RobotDescription, hand: str) -> str:
+    """A digest of what a robot's hand is: its URDF's bytes and its description."""
+    urdf, _ = resolve_urdf(desc.urdf, desc.source)
+    h = hashlib.blake2b(digest_size=16)
+    h.update(urdf.read_bytes())
+    h.update(desc.model_dump_json().encode())
+    h.update(hand.encode())
+    return h.hexdigest()
 
 
 def _reach_digest(desc: RobotDescription, hand: str) -> str:

@@ -92,7 +92,7 @@ from skelcsp.backends import _shapes as shapes
 from skelcsp.backends._carry import Carry
 from skelcsp.backends._floor import FloorMap, box_outline
 from skelcsp.backends._paths import base_vias, box_outlines, joint_detours, pose_detours, scene_outlines, validity
-from skelcsp.backends._reach import ArmIK, mount_point
+from skelcsp.backends._reach import ArmIK, mount_point, robot_digest
 from skelcsp.backends._staging import Attached, Staging
 from skelcsp.backends.protocol import TUCK, Held, Proximity, Verdict, World
 from skelcsp.backends.scene_model import scene_bounds
@@ -107,6 +107,11 @@ __all__ = ["GeometricBackend", "Options"]
 # Floor maps kept per backend (one per robot and world state asked), least recently used
 # dropped first: a map holds a few MB.
 _FLOOR_MAPS_KEPT = 16
+#: How many times the path budget an arm path carrying an object upright gets. Most of
+#: the states RRT-Connect samples tilt the object too far; that test (forward kinematics)
+#: runs before the collision query and costs a fraction of it, and on the built-in
+#: example a budget of 10,000 found a carrying path that exists in 1 of 2 seeds, 40,000 in both.
+CARRY_BUDGET_FACTOR = 4
 
 
 @dataclass(frozen=True)
@@ -179,7 +184,7 @@ class GeometricBackend:
                 self._tuck_rel[(r, hand)] = self.sim.end_effector(r, hand)
         self._bounds = scene_bounds(scene, [self._staging.initial_base(r).xyz[:2] for r in scene.robots])
         self._floor_maps: OrderedDict[tuple, FloorMap] = OrderedDict()
-        self._carry = Carry(self._ik, robots, self._tuck_rel, self._carry_fit)
+        self._carry = Carry(self._ik, robots, self._tuck_rel, self._carry_fit, self._carry_context)
 
     # -- lifecycle ------------------------------------------------------------------------
     def close(self) -> None:
@@ -365,6 +370,12 @@ class GeometricBackend:
                 return arms, Verdict.fail(_no_carry(h.obj, bound))
             arms[h.hand] = q
         return arms, None
+
+    def _carry_context(self, robot: str, hand: str, obj: str) -> str:
+        """What a carry configuration depends on besides the grasp and the tilt bound."""
+        shape = self.scene.objects[obj].model_dump(include={"shape", "size"})
+        return repr((type(self.sim).__qualname__, robot_digest(self.robots[robot], hand), shape, self.seed,
+                     self.options.ik_restarts, self.options.path_margin))
 
     def _carry_fit(self, robot: str, hand: str, obj: str, rel: Pose, q: Config) -> float | None:
         """With the base at the origin, the arm at ``q`` and ``obj`` held by ``rel``: None
@@ -917,8 +928,9 @@ class GeometricBackend:
 
         plan_valid, dense_valid = self._validity(robot, place, attached, ends)
         if bound is not None:
-            plan_valid = _both(plan_valid, upright)
-            dense_valid = _both(dense_valid, upright)
+            # The tilt first: forward kinematics is cheaper than the collision query.
+            plan_valid = _both(upright, plan_valid)
+            dense_valid = _both(upright, dense_valid)
         seeds = self._ik.seeds(robot, hand)
         shortcuts = [[seed] for seed in seeds if seed not in configs]
         shortcuts += pose_detours(*configs, seeds)
@@ -934,9 +946,15 @@ class GeometricBackend:
                 line = self._ik.upright_line(robot, hand, base, configs[::-1], up, bound)
                 return None if line is None else line[::-1]
 
-            shortcuts[:0] = [lambda: self._ik.upright_line(robot, hand, base, configs, up, bound), backwards]
+            # Along a route that holds it upright by construction first (straight, then
+            # up, across and down), then the straight joint motion turned back upright.
+            routes = [lambda rise=rise: self._ik.carried_route(robot, hand, base, configs, up, rise)
+                      for rise in (None, 0.1)]
+            shortcuts[:0] = [*routes, lambda: self._ik.upright_line(robot, hand, base, configs, up, bound),
+                             backwards]
         result = planning.plan_joints(plan_valid, configs[0], configs[1],
-                                      self.sim.arm_limits(robot, hand), budget=opt.path_budget,
+                                      self.sim.arm_limits(robot, hand),
+                                      budget=opt.path_budget * (1 if bound is None else CARRY_BUDGET_FACTOR),
                                       dense_valid=dense_valid, step=opt.joint_step,
                                       dense_step=opt.joint_dense_step, attempts=opt.path_attempts,
                                       shortcuts=shortcuts)
