@@ -2,6 +2,7 @@
 
 import importlib.util
 import json
+import os
 import subprocess
 import sys
 
@@ -62,3 +63,28 @@ def test_face_and_top_grasps_hold_on_both_backends(tmp_path):
         assert code == 0, (backend, result["reason"])
         grasp = result["bindings"]["Hgrasp"]["candidate"]
         assert grasp.startswith("top across ") and result["bindings"]["Hplace"]["candidate"] == grasp
+
+
+def _untimed(value):
+    if isinstance(value, dict):
+        return {k: _untimed(v) for k, v in value.items() if not k.startswith("seconds")}
+    if isinstance(value, list):
+        return [_untimed(v) for v in value]
+    return value
+
+
+def test_same_answer_with_the_machine_saturated():
+    # Planner budgets are counted, never wall-clock: busy-looping processes beside the
+    # check (twice as many as cores) slow it down and must change nothing but timings.
+    # table2-O2 carries the box past clutter: its arm paths go to OMPL.
+    args = ("--scene", str(EXAMPLES / "table2-O2.yaml"), "--seed", "1", "--quiet")
+    _, idle, _ = check(*args)
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2 * (os.cpu_count() or 1))]
+    try:
+        _, loaded, _ = check(*args)
+    finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
+    assert idle["status"] == "feasible"
+    assert _untimed(loaded) == _untimed(idle)
