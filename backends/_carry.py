@@ -99,11 +99,16 @@ class Carry:
         h.update(repr((self._context(robot, hand, obj), rel.xyz, rel.quat, bound, CARRY_TURNS,
                        CARRY_REACH_OUT, _CARRY_VERSION)).encode())
         path = cache_dir() / "carry" / f"{h.hexdigest()}.json"
+        joints = len(self._robots[robot].hands[hand].arm_joints)
         try:
             config = json.loads(path.read_text())["config"]
-            return None if config is None else tuple(float(v) for v in config)
+            if config is None:
+                return None
+            config = tuple(float(v) for v in config)
+            if len(config) == joints and all(math.isfinite(v) for v in config):
+                return config
         except (OSError, ValueError, KeyError, TypeError):
-            pass
+            pass   # unreadable or foreign: searched again and rewritten
         found = search()
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
