@@ -360,18 +360,23 @@ def _names_problems(trajectories: list[Trajectory], scene: Scene, name: str, hin
         def bad(message, choices):
             problems.append(Diagnostic(name, None, None, f"trajectories[{i}]", message,
                                        did_you_mean(message.rsplit(" ", 1)[-1].strip("'"), choices)))
-        if t.robot not in robots:
-            bad(f"no robot {t.robot!r}", robots)
+        # A name that is not a string (a list, say) is no name: it cannot even be looked up.
+        if not _named(t.robot, robots):
+            bad(f"no robot {shown(t.robot)}", robots)
             continue
         hands = robots[t.robot].hands
         for obj in [o for o, _ in t.world.objects] + [h.obj for h in t.world.held] + \
                 [o for held in (t.held or ()) for o in held]:
-            if obj not in scene.objects:
-                bad(f"no object {obj!r}", scene.objects)
+            if not _named(obj, scene.objects):
+                bad(f"no object {shown(obj)}", scene.objects)
         for hand in [h.hand for h in t.world.held] + ([t.hand] if t.kind == "arm" else []):
-            if hand not in hands:
-                bad(f"no hand {hand!r}", hands)
+            if not _named(hand, hands):
+                bad(f"no hand {shown(hand)}", hands)
     return problems
+
+
+def _named(value, names) -> bool:
+    return isinstance(value, str) and value in names
 
 
 _POSE = {"type": "object", "required": ["xyz", "quat"], "additionalProperties": False,

@@ -111,3 +111,9 @@ def test_verify_replay_fails_a_motion_into_a_table_and_refuses_bad_input(solved,
         (tmp_path / "plan.txt").write_text("{")
         proc = run("verify", *args, "--replay")
         assert proc.returncode == 2 and message in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+    named = json.loads(bad.read_text())
+    carrying = next(t for t in named["trajectories"] if t["world"]["held"])
+    carrying["world"]["held"][0]["object"] = [1]    # not a name (found by the fuzz campaign)
+    (tmp_path / "named.json").write_text(json.dumps(named))
+    proc = run("verify", str(tmp_path / "named.json"), "--replay")
+    assert proc.returncode == 2 and "no object [1]" in proc.stderr, proc.stderr
