@@ -18,18 +18,11 @@ import subprocess
 import sys
 import time
 
+from skelcsp.batch import content
+
 DEFAULT = ["examples/table2.yaml:examples/table2-scene.yaml", "examples/table2.yaml:examples/table2-O2.yaml",
            "examples/table2.yaml:examples/table2-O3.yaml", "examples/p2.yaml:examples/table2-scene.yaml",
            "examples/table2.yaml:examples/narrow-passage.yaml"]
-
-
-def _untimed(value):
-    """``value`` without its timing fields (seconds, seconds_by_kind)."""
-    if isinstance(value, dict):
-        return {k: _untimed(v) for k, v in value.items() if not k.startswith("seconds")}
-    if isinstance(value, list):
-        return [_untimed(v) for v in value]
-    return value
 
 
 def skelcsp_json(args: list[str]) -> tuple[float, dict]:
@@ -68,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
             for hog in hogs:
                 hog.kill()
                 hog.wait()
-        same = _untimed(quiet) == _untimed(loaded)
+        same = content(quiet) == content(loaded)
         differ += not same
         print(f"{example:<52} {quiet['status']:<11} {quiet_wall:>7.1f}s {loaded_wall:>7.1f}s  {'yes' if same else 'NO'}")
     return 1 if differ else 0

@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 
+from skelcsp.batch import content
 from skelcsp.schemas.load import builtin
 
 EXAMPLES = builtin("examples")
@@ -65,14 +66,6 @@ def test_face_and_top_grasps_hold_on_both_backends(tmp_path):
         assert grasp.startswith("top across ") and result["bindings"]["Hplace"]["candidate"] == grasp
 
 
-def _untimed(value):
-    if isinstance(value, dict):
-        return {k: _untimed(v) for k, v in value.items() if not k.startswith("seconds")}
-    if isinstance(value, list):
-        return [_untimed(v) for v in value]
-    return value
-
-
 def test_same_answer_with_the_machine_saturated():
     # Planner budgets are counted, never wall-clock: busy-looping processes beside the
     # check (twice as many as cores) slow it down and must change nothing but timings.
@@ -87,4 +80,4 @@ def test_same_answer_with_the_machine_saturated():
             hog.kill()
             hog.wait()
     assert idle["status"] == "feasible"
-    assert _untimed(loaded) == _untimed(idle)
+    assert content(loaded) == content(idle)
