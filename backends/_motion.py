@@ -51,7 +51,7 @@ from typing import Callable, Sequence
 
 from skelcsp.schemas.geometry import wrap_angle
 
-__all__ = ["PlanResult", "seed_process", "plan_se2", "plan_joints", "stable_seed",
+__all__ = ["PlanResult", "seed_process", "plan_se2", "plan_joints", "stable_seed", "shorten",
            "interpolate_se2", "interpolate_joints", "all_valid", "first_shortcut"]
 
 State = tuple[float, ...]
@@ -211,6 +211,27 @@ def first_shortcut(start: State, goal: State, shortcuts, densify, dense_valid: V
     return None
 
 
+def shorten(states: Sequence[State], densify, dense_valid: Validity) -> tuple[State, ...]:
+    """``states`` (a valid path) with detours cut: from each kept state, straight to the
+    farthest later one the dense check lets it reach.
+
+    RRT-Connect's raw paths wander (a loop of the arm on its way to a table); a robot
+    should not. OMPL's own ``PathSimplifier`` would do this, but it draws from OMPL's
+    process-wide generator, so its result would depend on the plans made before it in
+    the process; this greedy pass is a function of the path alone. It is not counted
+    against the budget: the verdict is already decided.
+    """
+    out = [states[0]]
+    i, last = 0, len(states) - 1
+    while i < last:
+        j = last
+        while j > i + 1 and not all_valid(densify(states[i], states[j]), dense_valid):
+            j -= 1
+        out.append(states[j])
+        i = j
+    return tuple(out)
+
+
 def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
          budget, attempts, shortcuts=(), straight=True) -> PlanResult:
     """Plan: straight motion, shortcuts, then RRT-Connect on ``make_space()`` (its state
@@ -233,7 +254,8 @@ def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, dens
         if raw is None:
             break
         if all_valid(_chain(raw, densify), dense_valid):
-            return PlanResult(tuple(raw), attempts=tries, checked=checked, seconds=time.perf_counter() - t0)
+            return PlanResult(shorten(raw, densify, dense_valid), attempts=tries, checked=checked,
+                              seconds=time.perf_counter() - t0)
         grazes += 1
     if grazes:
         reason = f"every path found grazed an obstacle on dense re-check ({grazes} tries)"

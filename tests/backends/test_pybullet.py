@@ -107,6 +107,16 @@ def test_ompl_finds_the_gap_and_every_state_of_the_result_is_valid():
         assert all(_slot(s) for s in planning.interpolate_joints(a, b, 0.005))
 
 
+def test_detours_are_cut_where_a_straight_motion_is_valid():
+    dense = lambda a, b: planning.interpolate_joints(a, b, 0.01)
+    wander = [(-1.0, 0.0), (-1.5, 1.5), (-0.5, 1.8), (0.0, 0.8), (1.5, 1.5), (1.0, 0.0)]
+    # Through the gap: the first corner that sees past the wall is kept, the loops go.
+    assert planning.shorten(wander, dense, _slot) == ((-1.0, 0.0), (0.0, 0.8), (1.0, 0.0))
+    assert planning.shorten(wander, dense, lambda q: True) == ((-1.0, 0.0), (1.0, 0.0))
+    r = planning.plan_joints(_slot, (-1.0, 0.0), (1.0, 0.0), LIMITS, budget=20000)
+    assert len(r.path) <= 4
+
+
 def test_no_path_through_a_closed_wall_within_the_counted_budget():
     calls = []
 
