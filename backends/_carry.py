@@ -6,15 +6,14 @@ it within its tilt bound; otherwise in a *carry configuration* chosen for the gr
 puts the object upright -- its z axis vertical -- at one of a few places (30 cm above the
 centre of the base's top, where the tuck holds it, 45 cm above the base's top, 60 and 90
 cm above the reach origin over the base's centre, 35 cm in front of the reach origin and
-25 cm above it), turned
-about the vertical by one of :data:`CARRY_TURNS` headings (nearest the tuck's first),
-descending from the tuck. A candidate counts if the object touches no link of the robot
-but the gripper's; the first that reaches no more than :data:`CARRY_REACH_OUT` out of
-the base's footprint is taken (a carry configuration is what every base move of the
-robot drives around), else the one reaching out least. The choice
-is a function of the robot, hand, object and grasp alone (and the backend's seed, which
+25 cm above it), turned about the vertical by one of :data:`CARRY_TURNS` headings
+(nearest the tuck's first), descending from the IK seeds (the branch grasps are solved
+on). A candidate counts if the object touches no link of the robot but the gripper's;
+the first that reaches no more than :data:`CARRY_REACH_OUT` out of the base's footprint
+is taken (a carry configuration is what every base move of the robot drives around),
+else the one reaching out least. The choice is a function of the robot, hand, object and grasp alone (and the backend's seed, which
 draws the IK restarts), and is memoized, in memory and on disk next to the reach bounds
-(:func:`~skelcsp.backends._reach.cache_dir`) under a digest of everything it depends on:
+(:func:`~skelcsp.backends._reach.disk_cached`) under a digest of everything it depends on:
 a search costs up to 48 IK solves, and every grasp candidate of every object asks one.
 
 The tilt of an object is the angle between its z axis and the vertical (objects stand
@@ -24,14 +23,12 @@ on their z axis in scenes and placements).
 from __future__ import annotations
 
 import hashlib
-import json
 import math
-import os
 from typing import Callable
 
 import numpy as np
 
-from skelcsp.backends._reach import ArmIK, cache_dir, mount_point
+from skelcsp.backends._reach import ArmIK, disk_cached, mount_point
 from skelcsp.backends.simulator import Config
 from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
@@ -98,27 +95,19 @@ class Carry:
         h = hashlib.blake2b(digest_size=16)
         h.update(repr((self._context(robot, hand, obj), rel.xyz, rel.quat, bound, CARRY_TURNS,
                        CARRY_REACH_OUT, _CARRY_VERSION)).encode())
-        path = cache_dir() / "carry" / f"{h.hexdigest()}.json"
         joints = len(self._robots[robot].hands[hand].arm_joints)
-        try:
-            config = json.loads(path.read_text())["config"]
-            if config is None:
+
+        def decode(doc) -> Config | None:
+            if doc["config"] is None:
                 return None
-            config = tuple(float(v) for v in config)
-            if len(config) == joints and all(math.isfinite(v) for v in config):
-                return config
-        except (OSError, ValueError, KeyError, TypeError):
-            pass   # unreadable or foreign: searched again and rewritten
-        found = search()
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(json.dumps({"robot": robot, "hand": hand, "object": obj,
-                                       "config": None if found is None else list(found)}))
-            os.replace(tmp, path)
-        except OSError:
-            pass   # a read-only cache costs the search next time, nothing else
-        return found
+            config = tuple(float(v) for v in doc["config"])
+            if len(config) != joints or not all(math.isfinite(v) for v in config):
+                raise ValueError("not a configuration of this arm")
+            return config
+
+        return disk_cached("carry", h.hexdigest(), search, decode,
+                           lambda found: {"robot": robot, "hand": hand, "object": obj,
+                                          "config": None if found is None else list(found)})
 
     def _search(self, robot: str, hand: str, obj: str, rel: Pose, held_tucked: Pose) -> Config | None:
         desc = self._robots[robot]
@@ -131,7 +120,6 @@ class Carry:
                   origin + np.array([0.35, 0.0, 0.25])]
         step = 2 * math.pi / CARRY_TURNS
         turns = sorted(range(CARRY_TURNS), key=lambda k: (min(k, CARRY_TURNS - k), k))
-        tuck = tuple(desc.hands[hand].tuck)
         best, least = None, math.inf
         for place in places:
             for k in turns:

@@ -35,7 +35,7 @@ from skelcsp.backends.simulator import Config
 from skelcsp.schemas.geometry import Pose
 from skelcsp.schemas.robot import RobotDescription
 
-__all__ = ["ArmIK", "mount_point", "cache_dir", "robot_digest", "REACH_SAMPLES", "REACH_MARGIN"]
+__all__ = ["ArmIK", "mount_point", "cache_dir", "disk_cached", "robot_digest", "REACH_SAMPLES", "REACH_MARGIN"]
 
 #: Joint configurations sampled for a hand's reach bound, and what is added to the largest
 #: distance found, m.
@@ -52,6 +52,29 @@ def cache_dir() -> Path:
         return Path(os.environ["SKELCSP_CACHE_DIR"])
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return Path(base) / "skelcsp"
+
+
+def disk_cached(kind: str, digest: str, compute, decode, encode):
+    """``compute()``'s value, kept on disk as ``cache_dir()/kind/digest.json``: read back
+    by ``decode(document)`` (which raises ValueError, KeyError or TypeError on a document
+    it does not accept: then it is computed again and rewritten), written by
+    ``encode(value)`` through a temporary file, so concurrent processes never read half
+    a file. A cache that cannot be written costs the computation next time, nothing else.
+    """
+    path = cache_dir() / kind / f"{digest}.json"
+    try:
+        return decode(json.loads(path.read_text()))
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    value = compute()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(encode(value)))
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    return value
 
 
 def mount_point(desc: RobotDescription, base: Pose) -> np.ndarray:
@@ -87,20 +110,12 @@ class ArmIK:
         if found is not None:
             return found
         desc = self._robots[robot]
-        digest = _reach_digest(desc, hand)
-        path = cache_dir() / "reach" / f"{digest}.json"
-        try:
-            found = float(json.loads(path.read_text())["reach"])
-        except (OSError, ValueError, KeyError, TypeError):
-            found = self._compute_reach(robot, hand)
-            try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                tmp = path.with_suffix(f".{os.getpid()}.tmp")
-                tmp.write_text(json.dumps({"robot": desc.name, "hand": hand, "reach": found,
-                                           "samples": REACH_SAMPLES, "margin": REACH_MARGIN}))
-                os.replace(tmp, path)
-            except OSError:
-                pass   # a read-only cache costs the computation next time, nothing else
+        found = disk_cached(
+            "reach", robot_digest(desc, hand, REACH_SAMPLES, REACH_MARGIN, _REACH_VERSION),
+            lambda: self._compute_reach(robot, hand),
+            lambda doc: float(doc["reach"]),
+            lambda reach: {"robot": desc.name, "hand": hand, "reach": reach,
+                           "samples": REACH_SAMPLES, "margin": REACH_MARGIN})
         self._reach[key] = found
         return found
 
@@ -380,24 +395,14 @@ class ArmIK:
         return waypoints
 
 
-def robot_digest(desc: RobotDescription, hand: str) -> str:
-    """A digest of what a robot's hand is: its URDF's bytes and its description."""
+def robot_digest(desc: RobotDescription, hand: str, *parts) -> str:
+    """A digest of what a robot's hand is -- its URDF's bytes, its description -- and of
+    ``parts`` (how a fact about it is computed)."""
     urdf, _ = resolve_urdf(desc.urdf, desc.source)
     h = hashlib.blake2b(digest_size=16)
     h.update(urdf.read_bytes())
     h.update(desc.model_dump_json().encode())
-    h.update(hand.encode())
-    return h.hexdigest()
-
-
-def _reach_digest(desc: RobotDescription, hand: str) -> str:
-    """What a reach bound depends on: the URDF's bytes, the description, the hand and the
-    way it is computed."""
-    urdf, _ = resolve_urdf(desc.urdf, desc.source)
-    h = hashlib.blake2b(digest_size=16)
-    h.update(urdf.read_bytes())
-    h.update(desc.model_dump_json().encode())
-    h.update(repr((hand, REACH_SAMPLES, REACH_MARGIN, _REACH_VERSION)).encode())
+    h.update(repr((hand, *parts)).encode())
     return h.hexdigest()
 
 

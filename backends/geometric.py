@@ -184,6 +184,7 @@ class GeometricBackend:
                 self._tuck_rel[(r, hand)] = self.sim.end_effector(r, hand)
         self._bounds = scene_bounds(scene, [self._staging.initial_base(r).xyz[:2] for r in scene.robots])
         self._floor_maps: OrderedDict[tuple, FloorMap] = OrderedDict()
+        self._digests: dict[tuple[str, str], str] = {}
         self._carry = Carry(self._ik, robots, self._tuck_rel, self._carry_fit, self._carry_context)
 
     # -- lifecycle ------------------------------------------------------------------------
@@ -374,7 +375,9 @@ class GeometricBackend:
     def _carry_context(self, robot: str, hand: str, obj: str) -> str:
         """What a carry configuration depends on besides the grasp and the tilt bound."""
         shape = self.scene.objects[obj].model_dump(include={"shape", "size"})
-        return repr((type(self.sim).__qualname__, robot_digest(self.robots[robot], hand), shape, self.seed,
+        if (robot, hand) not in self._digests:   # it reads the URDF
+            self._digests[(robot, hand)] = robot_digest(self.robots[robot], hand)
+        return repr((type(self.sim).__qualname__, self._digests[(robot, hand)], shape, self.seed,
                      self.options.ik_restarts, self.options.path_margin))
 
     def _carry_fit(self, robot: str, hand: str, obj: str, rel: Pose, q: Config) -> float | None:

@@ -297,6 +297,27 @@ def test_reach_comes_from_the_kinematic_chain_and_is_kept_on_disk(tmp_path, monk
         assert b._ik.reach(ROBOT, HAND) == reach
 
 
+def test_the_disk_cache_computes_once_and_again_for_a_document_it_does_not_accept(tmp_path, monkeypatch):
+    from skelcsp.backends._reach import disk_cached
+
+    monkeypatch.setenv("SKELCSP_CACHE_DIR", str(tmp_path))
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return (0.5, None)
+
+    def cached():
+        return disk_cached("probe", "d1", compute, lambda doc: (float(doc["a"]), doc["b"]),
+                           lambda v: {"a": v[0], "b": v[1]})
+
+    assert cached() == (0.5, None) and cached() == (0.5, None) and len(calls) == 1
+    (tmp_path / "probe" / "d1.json").write_text('{"a": "not a number"}')
+    assert cached() == (0.5, None) and len(calls) == 2
+    monkeypatch.setenv("SKELCSP_CACHE_DIR", str(tmp_path / "probe" / "d1.json"))   # not a folder
+    assert cached() == (0.5, None) and len(calls) == 3
+
+
 def test_an_object_on_a_shelf_the_arm_reaches_is_within_reach():
     # The fixed 0.85 m radius from the mount refused this object on a 1.1 m shelf, near its
     # edge, which IK reaches collision-free.
