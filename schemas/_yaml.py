@@ -159,6 +159,11 @@ def _loader(text: str):
         loader.dispose()
 
 
+def _too_deep(file: str, line: int | None, column: int | None) -> Diagnostic:
+    return Diagnostic(file, line, column, "", f"lists and mappings nest more than {MAX_DEPTH} deep",
+                      "see docs/limits.md")
+
+
 def _check_nesting(loader, file: str) -> None:
     """Refuse nesting deeper than :data:`MAX_DEPTH`, reading events only: libyaml's
     composer recurses in C and crashes the interpreter some 100,000 levels down."""
@@ -169,9 +174,7 @@ def _check_nesting(loader, file: str) -> None:
             depth += 1
             if depth > MAX_DEPTH:
                 mark = event.start_mark
-                raise InputError([Diagnostic(file, mark.line + 1, mark.column + 1, "",
-                                             f"lists and mappings nest more than {MAX_DEPTH} deep",
-                                             "see docs/limits.md")])
+                raise InputError([_too_deep(file, mark.line + 1, mark.column + 1)])
         elif isinstance(event, (yaml.SequenceEndEvent, yaml.MappingEndEvent)):
             depth -= 1
 
@@ -247,6 +250,10 @@ def load_yaml(path: str | Path, text: str | None = None) -> Located:
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
+        if "maximum nesting depth" in str(exc.problem):
+            # PyYAML >= 6.0.3's libyaml stops flow nesting 1,000 deep while scanning ahead,
+            # before the events reach the depth _check_nesting counts: the same limit hit.
+            raise InputError([_too_deep(file, line, col)]) from None
         raise InputError([Diagnostic(file, line, col, "", f"YAML syntax error: {exc.problem or exc}")]) from None
     except yaml.reader.ReaderError as exc:   # a character YAML does not allow, such as NUL
         line = text.count("\n", 0, exc.position) + 1
