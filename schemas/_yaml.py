@@ -251,8 +251,9 @@ def load_yaml(path: str | Path, text: str | None = None) -> Located:
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
         if "maximum nesting depth" in str(exc.problem):
-            # PyYAML 6.0.4's libyaml (6.0.3's does not) stops flow nesting 1,000 deep while scanning ahead,
-            # before the events reach the depth _check_nesting counts: the same limit hit.
+            # PyYAML 6.0.4's libyaml (not 6.0.3's) stops flow nesting 1,000 deep while
+            # scanning ahead, before the events reach the depth _check_nesting counts:
+            # the same limit, hit first.
             raise InputError([_too_deep(file, line, col)]) from None
         raise InputError([Diagnostic(file, line, col, "", f"YAML syntax error: {exc.problem or exc}")]) from None
     except yaml.reader.ReaderError as exc:   # a character YAML does not allow, such as NUL
