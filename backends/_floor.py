@@ -130,6 +130,16 @@ def _disc(radius: float, outside: bool) -> np.ndarray:
     return np.stack([rad * np.cos(t), rad * np.sin(t)], axis=1)
 
 
+def _normals(corners: np.ndarray) -> np.ndarray:
+    """Outward unit normals of the edges of a convex counter-clockwise polygon (none for
+    a point; a segment's two sides)."""
+    edges = np.roll(corners, -1, axis=0) - corners
+    n = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
+    length = np.linalg.norm(n, axis=1)
+    keep = length > 1e-12
+    return n[keep] / length[keep, None]
+
+
 def _fill(corners: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     """Which points (xs[:, None], ys[None, :]) lie in the convex counter-clockwise polygon
     ``corners`` (its edges included): at each x, above every edge running rightwards
@@ -146,6 +156,80 @@ def _fill(corners: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     eps = 1e-9
     within = (xs >= x0.min() - eps) & (xs <= x0.max() + eps)
     return within[:, None] & (ys[None, :] >= lo[:, None] - eps) & (ys[None, :] <= hi[:, None] + eps)
+
+
+def _dilate(mask: np.ndarray) -> np.ndarray:
+    """``mask`` (heading, x, y) grown by one node along every axis at once (the 26
+    neighbours), the heading wrapping round."""
+    out = mask | np.roll(mask, 1, axis=0) | np.roll(mask, -1, axis=0)
+    for axis in (1, 2):
+        grown = out.copy()
+        lo = [slice(None)] * 3
+        hi = [slice(None)] * 3
+        lo[axis], hi[axis] = slice(None, -1), slice(1, None)
+        grown[tuple(hi)] |= out[tuple(lo)]
+        grown[tuple(lo)] |= out[tuple(hi)]
+        out = grown
+    return out
+
+
+def _components(free: np.ndarray) -> np.ndarray:
+    """Labels (1, 2, ...; 0 off ``free``) of the 26-connected components of ``free``
+    (heading, x, y), the heading wrapping round.
+
+    Runs of free nodes along y are joined with the runs of the neighbouring rows that
+    they touch (diagonals included) by union-find. Written here rather than taken from
+    ``scipy.ndimage.label`` because importing SciPy's ndimage costs about 0.2 s, which
+    every fresh ``skelcsp check`` that builds a floor map would pay, and the wrap-round
+    heading needed a second pass with it anyway.
+    """
+    K, nx, ny = free.shape
+    edges = np.diff(np.pad(free, ((0, 0), (0, 0), (1, 1))).astype(np.int8), axis=2)
+    begin = np.argwhere(edges == 1)            # (k, i, j): row-major, so runs in order
+    end = np.argwhere(edges == -1)[:, 2]       # one past each run's last node
+    labels = np.zeros(free.shape, np.int32)
+    if not len(begin):
+        return labels
+    row = begin[:, 0] * nx + begin[:, 1]
+    first = np.searchsorted(row, np.arange(K * nx + 1))   # runs of row r: first[r]:first[r+1]
+    start = begin[:, 2]
+    parent = list(range(len(begin)))
+
+    def root(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    # Each pair of neighbouring rows once: (k, i) with (k, i+1) and with (k+1, i-1..i+1).
+    offsets = {(0, 1), (1, -1), (1, 0), (1, 1)} if K > 1 else {(0, 1)}
+    for k in range(K):
+        for i in range(nx):
+            r = k * nx + i
+            a0, a1 = int(first[r]), int(first[r + 1])
+            if a0 == a1:
+                continue
+            for dk, di in offsets:
+                ii = i + di
+                if not 0 <= ii < nx:
+                    continue
+                q = ((k + dk) % K) * nx + ii
+                b0, b1 = int(first[q]), int(first[q + 1])
+                a, b = a0, b0
+                while a < a1 and b < b1:
+                    # Runs [s, e) touch when they overlap or meet diagonally.
+                    if start[a] <= end[b] and start[b] <= end[a]:
+                        ra, rb = root(a), root(b)
+                        if ra != rb:
+                            parent[max(ra, rb)] = min(ra, rb)
+                    if end[a] < end[b]:
+                        a += 1
+                    else:
+                        b += 1
+    roots = np.array([root(a) for a in range(len(begin))])
+    _, run_label = np.unique(roots, return_inverse=True)
+    labels[free] = np.repeat(run_label.astype(np.int32) + 1, end - start)
+    return labels
 
 
 class FloorMap:
@@ -216,18 +300,32 @@ class FloorMap:
                 if e.z[0] - c > ob.z[1] or ob.z[0] > e.z[1] + c:
                     continue
                 pairs.append((e, ob, ob.exact and _overlap(e.z, ob.z)))
+        # Every pair is decided at all headings at once, by half-planes: a point lies in a
+        # Minkowski sum of convex polygons exactly when it lies below the sum of their
+        # support functions along every edge normal of every summand (numpy over the
+        # headings, instead of building each heading's polygon in Python).
         outer, inner = _disc(c, outside=True), _disc(c, outside=False)
-        for k, yaw in enumerate(self.yaws):
-            cs, sn = math.cos(yaw), math.sin(yaw)
-            rot = np.array([[cs, -sn], [sn, cs]])
-            for part, ob, decided in pairs:
-                # Base positions b with (turned part + b) within c of the obstacle: the
-                # obstacle plus the reflected part plus a disc of radius c; a 16-gon
-                # around the disc gives a superset, one inside it a subset.
-                diff = _minkowski(ob.corners, -(part.corners @ rot.T))
-                self._paint(maybe[k], _minkowski(diff, outer))
-                if decided:
-                    self._paint(blocked[k], _minkowski(diff, inner))
+        cs, sn = np.cos(self.yaws), np.sin(self.yaws)
+        rot = np.stack([np.stack([cs, -sn], -1), np.stack([sn, cs], -1)], 1)   # (K, 2, 2)
+        disc_normals = _normals(outer)
+        for part, ob, decided in pairs:
+            # Base positions b with (turned part + b) within c of the obstacle: the
+            # obstacle plus the reflected turned part plus a disc of radius c; a 16-gon
+            # around the disc gives a superset, one inside it a subset.
+            turned = -np.einsum("vj,kij->kvi", part.corners, rot)                  # (K, V, 2)
+            normals = np.concatenate([
+                np.broadcast_to(_normals(ob.corners), (len(rot),) + _normals(ob.corners).shape),
+                -np.einsum("vj,kij->kvi", _normals(part.corners), rot),
+                np.broadcast_to(disc_normals, (len(rot),) + disc_normals.shape)], axis=1)
+            support = (np.einsum("kmi,vi->kmv", normals, ob.corners).max(-1)
+                       + np.einsum("kmi,kvi->kmv", normals, turned).max(-1))
+            lo = ob.corners.min(axis=0) + turned.min(axis=(0, 1))
+            hi = ob.corners.max(axis=0) + turned.max(axis=(0, 1))
+            self._paint_all(maybe, normals, support + np.einsum("kmi,vi->kmv", normals, outer).max(-1),
+                            lo + outer.min(axis=0), hi + outer.max(axis=0))
+            if decided:
+                self._paint_all(blocked, normals, support + np.einsum("kmi,vi->kmv", normals, inner).max(-1),
+                                lo + inner.min(axis=0), hi + inner.max(axis=0))
         self.status[~maybe] = _FREE
         self.status[blocked] = _BLOCKED
 
@@ -243,14 +341,28 @@ class FloorMap:
             return
         layer[i0:i1, j0:j1] |= _fill(polygon, self.xs[i0:i1], self.ys[j0:j1])
 
+    def _paint_all(self, layers: np.ndarray, normals: np.ndarray, support: np.ndarray,
+                   lo: np.ndarray, hi: np.ndarray) -> None:
+        """Mark, in every heading's layer, the nodes inside the convex polygon given as
+        half-planes ``normals . p <= support`` (per heading), inside the box lo..hi."""
+        r = self.resolution
+        i0 = max(0, int(math.floor((lo[0] - self.x0) / r)))
+        i1 = min(self.nx, int(math.ceil((hi[0] - self.x0) / r)) + 1)
+        j0 = max(0, int(math.floor((lo[1] - self.y0) / r)))
+        j1 = min(self.ny, int(math.ceil((hi[1] - self.y0) / r)) + 1)
+        if i0 >= i1 or j0 >= j1:
+            return
+        xs, ys = self.xs[i0:i1], self.ys[j0:j1]
+        inside = np.ones((len(normals), i1 - i0, j1 - j0), bool)
+        for m in range(normals.shape[1]):
+            nx, ny = normals[:, m, 0], normals[:, m, 1]
+            inside &= (nx[:, None, None] * xs[None, :, None] + ny[:, None, None] * ys[None, None, :]
+                       <= support[:, m, None, None] + 1e-9)
+        layers[:, i0:i1, j0:j1] |= inside
+
     def _frontier(self) -> np.ndarray:
         """Unknown nodes next to a free one."""
-        from scipy import ndimage
-
-        free = self.status == _FREE
-        padded = np.concatenate([free[-1:], free, free[:1]])   # headings wrap round
-        near = ndimage.binary_dilation(padded, np.ones((3, 3, 3), bool))[1:-1]
-        return near & (self.status == _UNKNOWN)
+        return _dilate(self.status == _FREE) & (self.status == _UNKNOWN)
 
     def _neighbours(self, k: int, i: int, j: int):
         for dk in (-1, 0, 1):
@@ -302,35 +414,7 @@ class FloorMap:
     def labels(self) -> np.ndarray:
         """Connected component of every free node (1, 2, ...; 0 for the others)."""
         if self._labels is None:
-            from scipy import ndimage
-
-            labels, _ = ndimage.label(self.status == _FREE, np.ones((3, 3, 3), int))
-            # The heading wraps round: components touching across the first and last
-            # heading are one.
-            first, last = labels[0], labels[-1]
-            parent: dict[int, int] = {}
-
-            def root(a):
-                while parent.get(a, a) != a:
-                    a = parent[a]
-                return a
-
-            pad = lambda a: np.pad(a, 1)  # noqa: E731
-            lp = pad(last)
-            for di in (-1, 0, 1):
-                for dj in (-1, 0, 1):
-                    other = lp[1 + di:1 + di + self.nx, 1 + dj:1 + dj + self.ny]
-                    both = (first > 0) & (other > 0)
-                    for a, b in set(zip(first[both].tolist(), other[both].tolist())):
-                        ra, rb = root(a), root(b)
-                        if ra != rb:
-                            parent[max(ra, rb)] = min(ra, rb)
-            if parent:
-                table = np.arange(labels.max() + 1)
-                for a in list(parent):
-                    table[a] = root(a)
-                labels = table[labels]
-            self._labels = labels
+            self._labels = _components(self.status == _FREE)
         return self._labels
 
     def nearby(self, state: State, cells: int = 2, turns: int = 2) -> list[tuple[int, int, int]]:
