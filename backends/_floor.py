@@ -98,30 +98,6 @@ def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:
     return a[0] <= b[1] and b[0] <= a[1]
 
 
-def _minkowski(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """The Minkowski sum of two convex counter-clockwise polygons: their edges merged by
-    angle, from the lowest vertex of each (O(n + m))."""
-    def from_lowest(poly):
-        pts = [tuple(v) for v in poly]
-        i = min(range(len(pts)), key=lambda k: (pts[k][1], pts[k][0]))
-        pts = pts[i:] + pts[:i]
-        return pts + pts[:2]
-
-    a, b = from_lowest(p), from_lowest(q)
-    na, nb = len(a) - 2, len(b) - 2
-    out = []
-    i = j = 0
-    while i < na or j < nb:
-        out.append((a[i][0] + b[j][0], a[i][1] + b[j][1]))
-        cross = ((a[i + 1][0] - a[i][0]) * (b[j + 1][1] - b[j][1])
-                 - (a[i + 1][1] - a[i][1]) * (b[j + 1][0] - b[j][0]))
-        if cross >= 0 and i < na:
-            i += 1
-        if cross <= 0 and j < nb:
-            j += 1
-    return np.asarray(out, float)
-
-
 def _disc(radius: float, outside: bool) -> np.ndarray:
     """A 16-gon inside a disc of ``radius`` (its corners on the circle), or around it."""
     n = 16
@@ -183,7 +159,7 @@ def _components(free: np.ndarray) -> np.ndarray:
     every fresh ``skelcsp check`` that builds a floor map would pay, and the wrap-round
     heading needed a second pass with it anyway.
     """
-    K, nx, ny = free.shape
+    K, nx, _ = free.shape
     edges = np.diff(np.pad(free, ((0, 0), (0, 0), (1, 1))).astype(np.int8), axis=2)
     begin = np.argwhere(edges == 1)            # (k, i, j): row-major, so runs in order
     end = np.argwhere(edges == -1)[:, 2]       # one past each run's last node

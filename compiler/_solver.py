@@ -50,7 +50,7 @@ __all__ = ["FeasibilitySolver", "SolverOptions", "SolveReport", "Wipeout", "PRES
            "PATH_CHECKS", "options_from"]
 
 #: The values of :attr:`SolverOptions.ordering`.
-ORDERINGS = ("paper", "action", "mrv", "degree", "random")
+ORDERINGS = ("paper", "dependency", "action", "mrv", "degree", "random")
 #: The values of :attr:`SolverOptions.path_checks`.
 PATH_CHECKS = ("on-bind", "group", "pose-complete")
 #: The values of :attr:`SolverOptions.propagation`.
@@ -64,6 +64,8 @@ class SolverOptions:
 
     * ``ordering``: which unbound variable to visit next.
       ``paper``: (priority from the compiler, smallest current domain, declaration order);
+      ``dependency``: (priority from the compiler, declaration order), static: the
+      paper's action order and intra-action dependency without its MRV tie-break;
       ``action``: (action index, declaration order), static;
       ``mrv``: (smallest current domain, most constraints with unbound variables, declaration);
       ``degree``: (most constraints with unbound variables, declaration order);
@@ -105,7 +107,7 @@ class SolverOptions:
     * ``timeout``: wall-clock seconds for the whole solve, or ``None``.
     """
 
-    ordering: str = "paper"
+    ordering: str = "dependency"
     propagation: str = "pose-mfc"
     preprocessing: bool = True
     constraint_ordering: bool = True
@@ -138,7 +140,7 @@ _PAPER_SEARCH = {"propagation": "pose-fc", "path_checks": "on-bind", "backjumpin
 # 5.2 compares it with the two reimplementations after it.
 PRESETS: dict[str, SolverOptions] = {
     "skelcsp": SolverOptions(),
-    "paper": SolverOptions(**_PAPER_SEARCH),
+    "paper": SolverOptions(ordering="paper", **_PAPER_SEARCH),
     "lozano-perez": SolverOptions(**{**_PAPER_SEARCH, "ordering": "mrv", "propagation": "ac"}),
     "lagriffoul": SolverOptions(ordering="action", **_PAPER_SEARCH),
 }
@@ -224,7 +226,7 @@ class FeasibilitySolver(Solver):
     """python-constraint solver for skeleton CSPs: ``Problem(FeasibilitySolver(options))``.
 
     ``options`` is a :class:`SolverOptions`, a preset name or None (``skelcsp``).
-    ``priority`` maps a variable to its rank for ``ordering="paper"`` (the compiler gives
+    ``priority`` maps a variable to its rank for ``ordering="paper"`` and ``"dependency"`` (the compiler gives
     (action group, intra-action dependency depth)); ``action_index`` maps a variable to the
     index of its action for ``ordering="action"``. Missing variables rank 0.
 
@@ -595,6 +597,8 @@ class _Search:
         ordering = self.options.ordering
         if ordering == "paper":
             return min(free, key=lambda v: (self.priority[v], self.size[v], self.declared[v]))
+        if ordering == "dependency":
+            return min(free, key=lambda v: (self.priority[v], self.declared[v]))
         if ordering == "mrv":
             return min(free, key=lambda v: (self.size[v], -self._degree(v), self.declared[v]))
         return min(free, key=lambda v: (-self._degree(v), self.declared[v]))  # degree

@@ -57,6 +57,7 @@ CONFIGS: dict[str, tuple[str, dict]] = {
     "skelcsp-no-backjumping": ("skelcsp", {"backjumping": False}),
     "skelcsp-no-nogoods": ("skelcsp", {"nogoods": False}),
     "skelcsp-full-fc": ("skelcsp", {"propagation": "pose-fc"}),
+    "skelcsp-paper-ordering": ("skelcsp", {"ordering": "paper"}),
 }
 
 #: Figure -> title, series [(label in the figure, configuration)], the paper's finding
@@ -89,10 +90,11 @@ FIGURES: dict[int, dict] = {
     15: {"title": "skelcsp's search, one switch at a time",
          "series": [("skelcsp", "skelcsp"), ("paths at group end", "skelcsp-group"),
                     ("paths on binding", "skelcsp-on-bind"), ("no backjumping", "skelcsp-no-backjumping"),
-                    ("no nogoods", "skelcsp-no-nogoods"), ("full forward checking", "skelcsp-full-fc")],
+                    ("no nogoods", "skelcsp-no-nogoods"), ("full forward checking", "skelcsp-full-fc"),
+                    ("paper's ordering", "skelcsp-paper-ordering")],
          "finding": "(not in the paper) each switch of the skelcsp preset saves path checks or time",
          "order": ["skelcsp", "full forward checking", "paths at group end", "no nogoods", "no backjumping",
-                   "paths on binding"],
+                   "paths on binding", "paper's ordering"],
          "reference": "skelcsp"},
 }
 #: The figures about skelcsp itself: their configurations also run on the infeasible cells.

@@ -159,7 +159,7 @@ def test_paper_preset_runs_once_for_all_figures():
     configs, canonical = bench.dedup_configs(bench.DEFAULT_FIGURES)
     names = [c.name for c in configs]
     assert names.count("paper") == 1 and len(names) == len(set(names)) == 12
-    assert len(bench.dedup_configs()[0]) == 17  # Figure 15 adds skelcsp's five ablations
+    assert len(bench.dedup_configs()[0]) == 18  # Figure 15 adds skelcsp's six ablations
     assert canonical["pose-fc"] == "paper" and "pose-fc" not in names
     assert "pose-fc" in next(c for c in configs if c.name == "paper").aliases
     for f in bench.DEFAULT_FIGURES:

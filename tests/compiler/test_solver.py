@@ -14,6 +14,7 @@ import pytest
 from constraint import Constraint, FunctionConstraint
 
 from skelcsp.compiler._solver import (
+    ORDERINGS,
     PRESETS,
     PROPAGATIONS,
     FeasibilitySolver,
@@ -52,13 +53,13 @@ PAPER_SEARCH = {"propagation": "pose-fc", "path_checks": "on-bind", "backjumping
 ALL_OPTIONS = [
     SolverOptions(**{**PAPER_SEARCH, "ordering": o, "propagation": p, "preprocessing": pre,
                      "constraint_ordering": co, "seed": 3})
-    for o in ("paper", "action", "mrv", "degree", "random")
+    for o in ORDERINGS
     for p in PROPAGATIONS
     for pre in (True, False)
     for co in (True, False)
 ] + [
     SolverOptions(ordering=o, propagation=p, path_checks=paths, backjumping=jump, nogoods=learn, seed=3)
-    for o in ("paper", "action", "mrv", "degree", "random")
+    for o in ORDERINGS
     for p in PROPAGATIONS
     for paths in ("on-bind", "group", "pose-complete")
     for jump in (True, False)
@@ -471,6 +472,19 @@ def test_paper_ordering_follows_priority_then_current_domain_size():
     assert p.getSolver().report.order[:2] == ["a", "c"]
 
 
+def test_dependency_ordering_follows_priority_then_declaration():
+    # The same problem: within priority 1, b (declared first) before c, whatever their
+    # current domain sizes; the skelcsp preset orders so.
+    domains = {"d": [1, 2, 3], "b": [1, 2, 3], "c": [1, 2, 3], "a": [1, 2]}
+    constraints = [(Pred(lambda a, b: b != a, name="ab"), ["a", "b"]),
+                   (Pred(lambda a, c: c == a + 1, name="ac"), ["a", "c"])]
+    priority = {"a": (0, 0), "b": (1, 0), "c": (1, 0), "d": (2, 0)}
+    for options in (options_from(ordering="dependency"), PRESETS["skelcsp"]):
+        p = make_problem(domains, constraints, options, priority=priority)
+        assert p.getSolution() == {"d": 1, "b": 2, "c": 2, "a": 1}
+        assert p.getSolver().report.order == ["a", "b", "c", "d"]
+
+
 def test_priority_may_mix_ints_tuples_and_missing_entries():
     p = make_problem({"x": [1], "y": [1], "z": [1]}, [], priority={"x": (1, 2), "y": 1})
     p.getSolution()
@@ -514,11 +528,12 @@ def test_random_ordering_is_seed_deterministic():
 
 def test_presets_and_options():
     assert PRESETS["skelcsp"] == SolverOptions() == options_from() == FeasibilitySolver().options
-    assert PRESETS["paper"] == SolverOptions(**PAPER_SEARCH)
+    assert PRESETS["paper"] == SolverOptions(ordering="paper", **PAPER_SEARCH)
     assert PRESETS["lozano-perez"] == SolverOptions(**{**PAPER_SEARCH, "ordering": "mrv", "propagation": "ac"})
     assert PRESETS["lagriffoul"] == SolverOptions(ordering="action", **PAPER_SEARCH)
     assert options_from("lagriffoul", seed=4) == SolverOptions(ordering="action", seed=4, **PAPER_SEARCH)
     assert PRESETS["skelcsp"].propagation == "pose-mfc" and PRESETS["skelcsp"].path_checks == "pose-complete"
+    assert PRESETS["skelcsp"].ordering == "dependency"
     assert FeasibilitySolver("lozano-perez").options == PRESETS["lozano-perez"]
     with pytest.raises(ValueError, match="unknown solver preset"):
         options_from("nope")
