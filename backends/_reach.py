@@ -353,6 +353,29 @@ class ArmIK:
             return None
         return waypoints
 
+    def from_above(self, robot: str, hand: str, base: Pose, configs: tuple[Config, Config], end: Pose,
+                   rise: float) -> list[Config] | None:
+        """Waypoints from ``configs[0]`` to ``configs[1]`` (the arm at the hand pose
+        ``end``) that come down onto ``end`` from ``rise`` m straight above it: the
+        joint motion to the configuration above (one IK descent from ``configs[1]``,
+        so on its branch), then the straight line down. A hand reaching for a pose at
+        a table top arrives so; heading straight for it, the arm sweeps its wrist
+        through the table. None when either part cannot be built; the path's checks
+        decide whether the result is kept."""
+        if not self._sim.single_descent_ik:
+            return None
+        staging = self._staging
+        staging.base(robot, base)
+        above = Pose((end.xyz[0], end.xyz[1], end.xyz[2] + rise), end.quat)
+        staging.arm(robot, hand, configs[1])
+        rng = random.Random(0)   # unused with restarts=0: one descent from the goal's branch
+        q = staging.solve_ik(robot, hand, above, rng, restarts=0)
+        if q is None:
+            return None
+        q = tuple(float(v) for v in q)
+        down = self.cartesian(robot, hand, base, above, end, (q, configs[1]))
+        return None if down is None else [q, *down]
+
     def cartesian(self, robot: str, hand: str, base: Pose, start: Pose, goal: Pose,
                   configs: tuple[Config, Config], limits: tuple[float, float] = (0.3, 0.5)) -> list[Config] | None:
         """Waypoints moving the hand along the straight line (and shortest rotation) from

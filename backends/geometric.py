@@ -80,6 +80,7 @@ lines be offered to the planner; skipping self-collisions speeds up base moves.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import OrderedDict
 from dataclasses import dataclass, fields
@@ -940,6 +941,8 @@ class GeometricBackend:
         shortcuts += joint_detours(*configs)
         if not isinstance(start, str) and not isinstance(goal, str):
             shortcuts.insert(0, lambda: self._ik.cartesian(robot, hand, base, start, goal, configs))
+        elif bound is None:
+            shortcuts += self._from_above(robot, hand, base, configs, start, goal)
         if bound is not None:
             # To and from the carry configuration: the straight joint motion, turned
             # back upright by IK where it tilts the object, from either end.
@@ -965,6 +968,34 @@ class GeometricBackend:
             return Verdict.fail(result.reason)
         return Verdict.ok(path=result.path, resolution=resolution)
 
+    def _from_above(self, robot: str, hand: str, base: Pose, configs, start, goal) -> list:
+        """Shortcuts between the travel configuration and a hand pose that arrive at (or
+        leave) the hand pose vertically, from 10 and 20 cm above it
+        (:meth:`ArmIK.from_above`), straight or through a natural arm pose as
+        :func:`pose_detours` go."""
+        towards = not isinstance(goal, str)
+        if not towards and isinstance(start, str):
+            return []
+        pose, ends = (goal, configs) if towards else (start, configs[::-1])
+        seeds = self._ik.seeds(robot, hand)
+        out = []
+        for rise in (0.1, 0.2):
+            chain = functools.lru_cache(maxsize=1)(
+                lambda r=rise: self._ik.from_above(robot, hand, base, ends, pose, r))
+            for k in range(len(seeds) + 1):
+                def via(chain=chain, k=k):
+                    found = chain()
+                    if found is None:
+                        return None
+                    if k:
+                        detour = pose_detours(ends[0], found[0], [seeds[k - 1]])
+                        if not detour:
+                            return None
+                        found = [*detour[0], *found]
+                    return found if towards else found[::-1]
+                out.append(via)
+        return out
+
     def _upright(self, robot: str, hand: str, held: Held | None, bound: float | None):
         """A test of the arm's configuration now: the object ``held`` stays within
         ``bound`` of upright (always true without either)."""
@@ -975,7 +1006,7 @@ class GeometricBackend:
 
         def upright(q) -> bool:
             self._staging.arm(robot, hand, tuple(q))
-            return float(self.sim.end_effector(robot, hand).rotation()[2] @ z_in_hand) >= least
+            return float(self.sim.end_effector_rotation(robot, hand)[2] @ z_in_hand) >= least
 
         return upright
 

@@ -20,6 +20,9 @@ a default must be implemented. The optional capabilities are:
   counts them.
 * :meth:`Simulator.set_object_relative` -- a held object placed relative to the end
   effector; the default composes :meth:`end_effector` and :meth:`set_object_pose`.
+* :meth:`Simulator.end_effector_rotation` -- the end effector's world rotation matrix,
+  asked for every state of a path that carries an object upright; the default takes
+  :meth:`end_effector`'s.
 * :meth:`Simulator.proximity` -- the clearance of some bodies and the depth of their
   contacts, for replaying trajectories; the default bisects :meth:`collisions`' margin
   and cannot measure depths.
@@ -39,6 +42,8 @@ from __future__ import annotations
 
 from abc import abstractmethod
 from typing import ClassVar, Protocol, Sequence, runtime_checkable
+
+import numpy as np
 
 from skelcsp.backends.protocol import Proximity
 from skelcsp.schemas.geometry import Pose
@@ -89,6 +94,12 @@ class Simulator(Protocol):
     @abstractmethod
     def end_effector(self, robot: str, hand: str) -> Pose:
         """World pose of the hand's end-effector frame (forward kinematics)."""
+
+    def end_effector_rotation(self, robot: str, hand: str) -> np.ndarray:
+        """The world rotation (3 x 3) of the hand's end-effector frame: the tilt test of
+        a carrying path asks it for every state, and a simulator may answer it without
+        building a Pose."""
+        return self.end_effector(robot, hand).rotation()
 
     @abstractmethod
     def solve_ik(self, robot: str, hand: str, target: Pose, rng, restarts: int = 10) -> Config | None:

@@ -37,6 +37,7 @@ import subprocess
 import sys
 import textwrap
 
+import numpy as np
 import pytest
 
 from skelcsp.backends import TUCK, Backend, Held, Verdict, World
@@ -657,6 +658,14 @@ class SimulatorContract:
             if hasattr(sim, "arm_config"):
                 assert sim.arm_config(ROBOT, HAND) == pytest.approx(found)
         assert solved >= 27
+
+    def test_end_effector_rotation_is_the_end_effector_pose_s(self, sim, desc):
+        rng = random.Random(3)
+        sim.set_base(ROBOT, Pose.from_xy_yaw(0.3, -0.2, 0.4))
+        for _ in range(5):
+            sim.set_arm(ROBOT, HAND, [rng.uniform(lo, hi) for lo, hi in sim.arm_limits(ROBOT, HAND)])
+            assert np.allclose(sim.end_effector_rotation(ROBOT, HAND), sim.end_effector(ROBOT, HAND).rotation(),
+                               atol=1e-5)
 
     def test_ik_is_a_function_of_start_target_and_rng(self, sim, desc):
         sim.set_arm(ROBOT, HAND, [0.3, -0.2, 0.1, -2.0, 0.2, 1.9, 0.5])

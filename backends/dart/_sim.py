@@ -513,6 +513,10 @@ class DartSimulator(Simulator):
         """World pose of the hand's end-effector frame (forward kinematics)."""
         return Pose.from_matrix(self._ee_matrix(self._hand(robot, hand)[1]))
 
+    def end_effector_rotation(self, robot: str, hand: str) -> np.ndarray:
+        """World rotation of the hand's end-effector frame, from DART's transform."""
+        return self._ee_matrix(self._hand(robot, hand)[1])[:3, :3]
+
     def solve_ik(self, robot: str, hand: str, target: Pose, rng, restarts: int = 10,
                  tolerance: tuple[float, float] = (_POS_TOL, _ROT_TOL)) -> Config | None:
         """An arm configuration putting the end effector at ``target`` (world) with the

@@ -412,6 +412,11 @@ class PyBulletSimulator(Simulator):
         p, q = self._ee(robot, hand)
         return Pose(tuple(p), tuple(q))
 
+    def end_effector_rotation(self, robot: str, hand: str) -> np.ndarray:
+        """World rotation of the hand's end-effector frame, straight from PyBullet's
+        quaternion (no Pose: its rounding and normalising cost more than the query)."""
+        return np.asarray(self._pb.getMatrixFromQuaternion(self._ee(robot, hand)[1])).reshape(3, 3)
+
     def _ee(self, robot: str, hand: str):
         r = self._robots[robot]
         # Index 4/5 is the URDF link frame; 0/1 would be the link's centre of mass.
