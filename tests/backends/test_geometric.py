@@ -342,3 +342,24 @@ def test_an_object_that_does_not_care_how_it_is_held_travels_tucked():
         assert b.travel_arm(held, ROBOT, HAND) == tuple(load_robot("mobile-panda").hands[HAND].tuck)
     with PyBulletBackend(scene, _robots(scene)) as b:
         assert b.travel_arm(held, ROBOT, HAND) != tuple(load_robot("mobile-panda").hands[HAND].tuck)
+
+
+def test_from_above_comes_straight_down_onto_the_pose(scene):
+    with PyBulletBackend(scene, _robots(scene)) as b:
+        obj = Pose(scene.body_center(OBJ))
+        front = facing(obj.xyz[:2], 0.6, math.pi)
+        grasp = obj * side_grasp(math.pi)
+        q = b.arm_ik(ROBOT, HAND, front, grasp)
+        tuck = b.arm_ik(ROBOT, HAND, front, TUCK)
+        assert q is not None
+        way = b._ik.from_above(ROBOT, HAND, front, (tuck, q), grasp, 0.1)
+        assert way
+        heights = []
+        for config in [*way, q]:
+            b.sim.set_arm(ROBOT, HAND, config)
+            ee = b.sim.end_effector(ROBOT, HAND)
+            dist_xy = math.hypot(ee.xyz[0] - grasp.xyz[0], ee.xyz[1] - grasp.xyz[1])
+            assert dist_xy < 2e-3 and ee.distance(grasp)[1] < 0.02
+            heights.append(ee.xyz[2] - grasp.xyz[2])
+        assert heights[0] == pytest.approx(0.1, abs=2e-3) and heights[-1] == pytest.approx(0.0, abs=2e-3)
+        assert all(a > b for a, b in zip(heights, heights[1:]))
