@@ -305,29 +305,32 @@ class FloorMap:
         self.status[~maybe] = _FREE
         self.status[blocked] = _BLOCKED
 
-    def _paint(self, layer: np.ndarray, polygon: np.ndarray) -> None:
-        """Mark the nodes inside the convex polygon (its edges included)."""
+    def _window(self, lo, hi) -> tuple[int, int, int, int] | None:
+        """The index ranges (i0, i1, j0, j1) of the nodes in the box lo..hi (x, y), or
+        None when it misses the map."""
         r = self.resolution
-        lo, hi = polygon.min(axis=0), polygon.max(axis=0)
         i0 = max(0, int(math.floor((lo[0] - self.x0) / r)))
         i1 = min(self.nx, int(math.ceil((hi[0] - self.x0) / r)) + 1)
         j0 = max(0, int(math.floor((lo[1] - self.y0) / r)))
         j1 = min(self.ny, int(math.ceil((hi[1] - self.y0) / r)) + 1)
-        if i0 >= i1 or j0 >= j1:
+        return None if i0 >= i1 or j0 >= j1 else (i0, i1, j0, j1)
+
+    def _paint(self, layer: np.ndarray, polygon: np.ndarray) -> None:
+        """Mark the nodes inside the convex polygon (its edges included)."""
+        window = self._window(polygon.min(axis=0), polygon.max(axis=0))
+        if window is None:
             return
+        i0, i1, j0, j1 = window
         layer[i0:i1, j0:j1] |= _fill(polygon, self.xs[i0:i1], self.ys[j0:j1])
 
     def _paint_all(self, layers: np.ndarray, normals: np.ndarray, support: np.ndarray,
                    lo: np.ndarray, hi: np.ndarray) -> None:
         """Mark, in every heading's layer, the nodes inside the convex polygon given as
         half-planes ``normals . p <= support`` (per heading), inside the box lo..hi."""
-        r = self.resolution
-        i0 = max(0, int(math.floor((lo[0] - self.x0) / r)))
-        i1 = min(self.nx, int(math.ceil((hi[0] - self.x0) / r)) + 1)
-        j0 = max(0, int(math.floor((lo[1] - self.y0) / r)))
-        j1 = min(self.ny, int(math.ceil((hi[1] - self.y0) / r)) + 1)
-        if i0 >= i1 or j0 >= j1:
+        window = self._window(lo, hi)
+        if window is None:
             return
+        i0, i1, j0, j1 = window
         xs, ys = self.xs[i0:i1], self.ys[j0:j1]
         inside = np.ones((len(normals), i1 - i0, j1 - j0), bool)
         for m in range(normals.shape[1]):
