@@ -150,31 +150,37 @@ class BackendContract:
 
     # -- fixtures ---------------------------------------------------------------------
     @pytest.fixture(scope="class")
-    def backend(self):
-        b = make_backend(self.backend_name)
+    @classmethod
+    def backend(cls):
+        b = make_backend(cls.backend_name)
         yield b
         b.close()
 
     @pytest.fixture(scope="class")
-    def scene(self):
+    @classmethod
+    def scene(cls):
         return contract_scene()
 
     @pytest.fixture(scope="class")
-    def world(self, scene):
+    @classmethod
+    def world(cls, scene):
         """Every object where the scene puts it, nothing held."""
         return World(tuple((n, Pose(scene.body_center(n))) for n in scene.objects))
 
     @pytest.fixture(scope="class")
-    def obj_pose(self, scene):
+    @classmethod
+    def obj_pose(cls, scene):
         return Pose(scene.body_center(OBJ))
 
     @pytest.fixture(scope="class")
-    def front(self, obj_pose):
+    @classmethod
+    def front(cls, obj_pose):
         """The base on the 0.6 m ring in front of box1, facing it."""
         return facing(obj_pose.xyz[:2], 0.6, math.pi)
 
     @pytest.fixture(scope="class")
-    def grasp(self, obj_pose):
+    @classmethod
+    def grasp(cls, obj_pose):
         """The side grasp of box1 from the robot's side (theta = 180 deg)."""
         return obj_pose * side_grasp(math.pi)
 
@@ -311,8 +317,9 @@ class BackendContract:
 
     # -- stacking -----------------------------------------------------------------------
     @pytest.fixture(scope="class")
-    def stacking(self):
-        b = make_backend(self.backend_name, scene=stacking_scene())
+    @classmethod
+    def stacking(cls):
+        b = make_backend(cls.backend_name, scene=stacking_scene())
         yield b
         b.close()
 
@@ -367,12 +374,13 @@ class BackendContract:
 
     # -- handing over -----------------------------------------------------------------
     @pytest.fixture(scope="class")
-    def two_arms(self):
+    @classmethod
+    def two_arms(cls):
         from skelcsp.backends.robot_files import package_installed
 
         if not package_installed("example-robot-data"):
             pytest.skip("needs example-robot-data (the PR2): pip install 'skelcsp[robots]'")
-        b = make_backend(self.backend_name, scene=two_arm_scene())
+        b = make_backend(cls.backend_name, scene=two_arm_scene())
         yield b
         b.close()
 
@@ -606,7 +614,8 @@ class SimulatorContract:
     simulator_class: type | None = None
 
     @pytest.fixture(scope="class")
-    def desc(self):
+    @classmethod
+    def desc(cls):
         return load_robot("mobile-panda")
 
     @pytest.fixture()
