@@ -68,6 +68,16 @@ class InputError(SkelcspError):
         self.problems = list(problems)
         super().__init__("\n".join(str(p) for p in self.problems))
 
+    def report(self, limit: int | None = None) -> list[str]:
+        """The lines a user is shown: how many problems, then each one indented (at most
+        ``limit`` of them, then how many more)."""
+        n = len(self.problems)
+        shown = self.problems if limit is None else self.problems[:limit]
+        lines = [f"{n} problem{'s' if n != 1 else ''} in the input:", *(f"  {p}" for p in shown)]
+        if len(shown) < n:
+            lines.append(f"  ... and {n - len(shown)} more")
+        return lines
+
 
 class PluginError(SkelcspError):
     """A plugin is unknown, missing an optional dependency, or failed to load."""

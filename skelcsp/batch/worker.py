@@ -51,8 +51,7 @@ def input_message(exc: Exception) -> str:
     from skelcsp.schemas.errors import InputError
 
     if isinstance(exc, InputError):
-        n = len(exc.problems)
-        return "\n  ".join([f"{n} problem{'s' if n != 1 else ''} in the input:", *map(str, exc.problems)])
+        return "\n".join(exc.report())
     return str(exc)
 
 

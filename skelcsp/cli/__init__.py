@@ -92,12 +92,7 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except InputError as exc:
-        print(f"skelcsp: {len(exc.problems)} problem{'s' if len(exc.problems) != 1 else ''} in the input:",
-              file=sys.stderr)
-        for problem in exc.problems[:SHOWN_PROBLEMS]:
-            print(f"  {problem}", file=sys.stderr)
-        if len(exc.problems) > SHOWN_PROBLEMS:
-            print(f"  ... and {len(exc.problems) - SHOWN_PROBLEMS} more", file=sys.stderr)
+        print("skelcsp: " + "\n".join(exc.report(SHOWN_PROBLEMS)), file=sys.stderr)
         return EXIT_INPUT
     except deadline.DeadlineExceeded as exc:
         print(f"skelcsp: timeout: {printable(exc)}", file=sys.stderr)

@@ -25,8 +25,12 @@ import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from skelcsp.schemas.errors import InputError, PluginError, did_you_mean
+
+if TYPE_CHECKING:   # annotations only: the functions that compute import numpy themselves
+    import numpy as np
 
 __all__ = ["check_robot", "Report"]
 
@@ -101,7 +105,7 @@ class _Urdf:
         return out[::-1]
 
 
-def _origin(element) -> "np.ndarray":
+def _origin(element) -> np.ndarray:
     import numpy as np
 
     from skelcsp.schemas.robot import ToolFrame
@@ -114,7 +118,7 @@ def _origin(element) -> "np.ndarray":
     return np.asarray(ToolFrame(xyz=xyz, rpy=rpy).matrix())
 
 
-def _joint_motion(joint, value: float) -> "np.ndarray":
+def _joint_motion(joint, value: float) -> np.ndarray:
     import numpy as np
 
     from skelcsp.schemas.geometry import Pose

@@ -175,3 +175,14 @@ def test_only_state_preconditions_are_negated_and_a_negated_one_binds_nothing(tm
         load_domain(path)
     assert any("'above' is neither a parameter nor bound" in p.message for p in problems(e))
 
+
+
+def test_an_input_error_reports_its_count_then_each_problem_up_to_a_limit():
+    from skelcsp.schemas.errors import Diagnostic
+
+    err = InputError([Diagnostic("a.yaml", k, 1, f"f{k}", "bad") for k in (1, 2, 3)])
+    lines = err.report()
+    assert lines[0] == "3 problems in the input:" and len(lines) == 4
+    assert all(line.startswith("  a.yaml:") for line in lines[1:])
+    assert err.report(2)[1:] == lines[1:3] + ["  ... and 1 more"]
+    assert InputError([Diagnostic("a.yaml", 1, 1, "f", "bad")]).report()[0] == "1 problem in the input:"
