@@ -342,6 +342,8 @@ class _Search:
         self.static_order: list | None = None
         if options.ordering == "action":
             self.static_order = sorted(self.variables, key=lambda v: (self.action_index[v], self.declared[v]))
+        elif options.ordering == "dependency":
+            self.static_order = sorted(self.variables, key=lambda v: (self.priority[v], self.declared[v]))
         elif options.ordering == "random":
             self.static_order = list(self.variables)
             random.Random(options.seed).shuffle(self.static_order)
@@ -597,8 +599,6 @@ class _Search:
         ordering = self.options.ordering
         if ordering == "paper":
             return min(free, key=lambda v: (self.priority[v], self.size[v], self.declared[v]))
-        if ordering == "dependency":
-            return min(free, key=lambda v: (self.priority[v], self.declared[v]))
         if ordering == "mrv":
             return min(free, key=lambda v: (self.size[v], -self._degree(v), self.declared[v]))
         return min(free, key=lambda v: (-self._degree(v), self.declared[v]))  # degree
