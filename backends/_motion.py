@@ -156,9 +156,11 @@ def all_valid(states: Sequence[State], valid: Validity) -> bool:
 
 
 def _plan(space, to_state, from_state, valid: Validity, start: State, goal: State,
-          resolution: float, budget: int) -> tuple[list[State] | None, int]:
+          resolution: float, budget: int, reach: float | None = None) -> tuple[list[State] | None, int]:
     """One RRT-Connect solve stopped after ``budget`` validity calls: the raw path (list
-    of states) or None, and the number of states checked."""
+    of states) or None, and the number of states checked. ``reach`` is the planner's
+    range, the longest edge it grows (None: OMPL's default, a fifth of the space's
+    extent)."""
     import ompl.base as ob
     import ompl.geometric as og
     import ompl.util as ou
@@ -175,7 +177,10 @@ def _plan(space, to_state, from_state, valid: Validity, start: State, goal: Stat
     ss.setStateValidityChecker(check)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(resolution)
-    ss.setPlanner(og.RRTConnect(si))
+    planner = og.RRTConnect(si)
+    if reach is not None:
+        planner.setRange(reach)
+    ss.setPlanner(planner)
     s, g = space.allocState(), space.allocState()
     to_state(s, start)
     to_state(g, goal)
@@ -233,7 +238,7 @@ def shorten(states: Sequence[State], densify, dense_valid: Validity) -> tuple[St
 
 
 def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
-         budget, attempts, shortcuts=(), straight=True) -> PlanResult:
+         budget, attempts, shortcuts=(), straight=True, reach=None) -> PlanResult:
     """Plan: straight motion, shortcuts, then RRT-Connect on ``make_space()`` (its state
     space and validity resolution; made only if it comes to that)."""
     t0 = time.perf_counter()
@@ -249,7 +254,7 @@ def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, dens
         tries += 1
         if space is None:
             space, resolution = make_space()
-        raw, n = _plan(space, to_state, from_state, valid, start, goal, resolution, budget - checked)
+        raw, n = _plan(space, to_state, from_state, valid, start, goal, resolution, budget - checked, reach)
         checked += n
         if raw is None:
             break
@@ -311,13 +316,15 @@ def plan_se2(valid: Validity, start: State, goal: State,
 
 def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tuple[float, float]],
                 *, budget: int = 10000, dense_valid: Validity | None = None, step: float = 0.05,
-                dense_step: float = 0.01, attempts: int = 3, shortcuts=()) -> PlanResult:
+                dense_step: float = 0.01, attempts: int = 3, shortcuts=(),
+                reach: float | None = None) -> PlanResult:
     """A path of joint configurations from ``start`` to ``goal`` inside ``limits``.
 
     ``valid`` decides states while planning (checked every ``step`` radians of joint-space
     distance); ``dense_valid`` (default ``valid``) re-checks the result with no joint
     moving more than ``dense_step`` between checks. ``shortcuts`` as for
-    :func:`plan_se2`.
+    :func:`plan_se2`. ``reach`` is RRT-Connect's range in joint space, rad (L2; None:
+    OMPL's default, a fifth of the extent of ``limits``).
     """
     dense_valid = dense_valid or valid
     n = len(limits)
@@ -343,4 +350,4 @@ def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tup
         return interpolate_joints(a, b, dense_step)
 
     return _run(make_space, to_state, from_state, valid, dense_valid, tuple(start), tuple(goal), densify,
-                budget, attempts, shortcuts)
+                budget, attempts, shortcuts, reach=reach)

@@ -130,6 +130,7 @@ class Options:
     base_dense_step: float = 0.01    # re-check resolution of base paths, m
     joint_step: float = 0.05         # planning resolution of arm paths, rad (L2)
     joint_dense_step: float = 0.02   # re-check resolution of arm paths, rad (max joint)
+    joint_range: float = 1.5         # RRT-Connect's longest edge in arm paths, rad (L2)
     relation_tolerance: float = 1e-4  # pose relations (backed off, lifted, consistent), m and rad
     rest_tolerance: float = 0.005    # how far above a plane a resting object may float, m
 
@@ -963,7 +964,7 @@ class GeometricBackend:
                                       budget=opt.path_budget * (1 if bound is None else CARRY_BUDGET_FACTOR),
                                       dense_valid=dense_valid, step=opt.joint_step,
                                       dense_step=opt.joint_dense_step, attempts=opt.path_attempts,
-                                      shortcuts=shortcuts)
+                                      shortcuts=shortcuts, reach=opt.joint_range)
         if not result.found:
             return Verdict.fail(result.reason)
         return Verdict.ok(path=result.path, resolution=resolution)

@@ -107,6 +107,22 @@ def test_ompl_finds_the_gap_and_every_state_of_the_result_is_valid():
         assert all(_slot(s) for s in planning.interpolate_joints(a, b, 0.005))
 
 
+def test_the_range_bounds_every_edge_rrt_connect_grows(monkeypatch):
+    raw = []
+    keep = planning.shorten
+    monkeypatch.setattr(planning, "shorten", lambda states, *a: raw.append(list(states)) or keep(states, *a))
+
+    def longest(reach):
+        raw.clear()
+        r = planning.plan_joints(_slot, (-1.0, 0.0), (1.0, 0.0), LIMITS, budget=20000, reach=reach)
+        assert r.found and not r.direct
+        return max(math.dist(a, b) for a, b in zip(raw[-1], raw[-1][1:]))
+
+    assert longest(0.25) <= 0.25 + 1e-9
+    # OMPL's own range, a fifth of the extent (1.13 here), lets longer edges through.
+    assert longest(None) > 0.25
+
+
 def test_detours_are_cut_where_a_straight_motion_is_valid():
     dense = lambda a, b: planning.interpolate_joints(a, b, 0.01)
     wander = [(-1.0, 0.0), (-1.5, 1.5), (-0.5, 1.8), (0.0, 0.8), (1.5, 1.5), (1.0, 0.0)]
