@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import importlib
 import os
 import signal
@@ -77,8 +78,34 @@ def main(argv: list[str] | None = None) -> int:
     """Run the ``skelcsp`` command line; returns the exit code."""
     started = time.monotonic()
     argv = sys.argv[1:] if argv is None else list(argv)
+    # Nearly all that building the parser allocates (it imports the command's modules:
+    # some 40,000 modules, classes, functions and pydantic validators) lives as long as
+    # the process, so every collection that walks it finds nothing: a dozen while
+    # importing, and full ones later in the search, some 20 ms each. So the collector is
+    # off while importing and those objects are frozen out of it for the command, then
+    # unfrozen, so that a process running many commands (the fuzzer's workers, the
+    # tests) collects as before. A caller that freezes objects of its own keeps its way.
+    ours = gc.get_freeze_count() == 0
+    enabled = gc.isenabled()
+    if ours:
+        gc.disable()
     try:
-        args = _parser(argv).parse_args(argv)
+        parser = _parser(argv)
+    finally:
+        if ours and enabled:
+            gc.enable()
+    if not ours:
+        return _main(parser, argv, started)
+    gc.freeze()
+    try:
+        return _main(parser, argv, started)
+    finally:
+        gc.unfreeze()
+
+
+def _main(parser: argparse.ArgumentParser, argv: list[str], started: float) -> int:
+    try:
+        args = parser.parse_args(argv)
     except SystemExit as exc:   # a usage error (2, told by argparse) or --help (0)
         return exc.code if isinstance(exc.code, int) else EXIT_INPUT
     # --timeout of check, verify and render covers the whole command from here.
