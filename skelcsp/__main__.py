@@ -1,5 +1,3 @@
-import sys
+from skelcsp.cli import run
 
-from skelcsp.cli import main
-
-sys.exit(main())
+run()

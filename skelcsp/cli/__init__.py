@@ -25,7 +25,7 @@ from skelcsp.cli._common import (EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EX
 from skelcsp.schemas import deadline
 from skelcsp.schemas.errors import InputError, PluginError, SkelcspError, printable
 
-__all__ = ["main"]
+__all__ = ["main", "run"]
 
 _COMMAND_MODULES = ["skelcsp.cli.check", "skelcsp.cli.files", "skelcsp.cli.plugins", "skelcsp.cli.render",
                     "skelcsp.cli.plan", "skelcsp.cli.bench", "skelcsp.cli.batch"]
@@ -76,6 +76,16 @@ def _sigterm_raises():
 
 def main(argv: list[str] | None = None) -> int:
     """Run the ``skelcsp`` command line; returns the exit code."""
+    return _command(argv, ends_process=False)
+
+
+def run() -> None:
+    """The ``skelcsp`` program (the console script, ``python -m skelcsp``): the command of
+    the process's arguments, then exit with its code."""
+    sys.exit(_command(None, ends_process=True))
+
+
+def _command(argv: list[str] | None, ends_process: bool) -> int:
     started = time.monotonic()
     argv = sys.argv[1:] if argv is None else list(argv)
     # Nearly all that building the parser allocates (it imports the command's modules:
@@ -85,6 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     # off while importing and those objects are frozen out of it for the command, then
     # unfrozen, so that a process running many commands (the fuzzer's workers, the
     # tests) collects as before. A caller that freezes objects of its own keeps its way.
+    # A process that ends with the command keeps them frozen: the interpreter's
+    # collections at exit would walk them all (some 40 ms) for the few cycles among
+    # them, whose memory goes back to the system with the process.
     ours = gc.get_freeze_count() == 0
     enabled = gc.isenabled()
     if ours:
@@ -100,7 +113,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _main(parser, argv, started)
     finally:
-        gc.unfreeze()
+        if not ends_process:
+            gc.unfreeze()
 
 
 def _main(parser: argparse.ArgumentParser, argv: list[str], started: float) -> int:
