@@ -89,14 +89,14 @@ def _command(argv: list[str] | None, ends_process: bool) -> int:
     started = time.monotonic()
     argv = sys.argv[1:] if argv is None else list(argv)
     # Nearly all that building the parser allocates (it imports the command's modules:
-    # some 40,000 modules, classes, functions and pydantic validators) lives as long as
-    # the process, so every collection that walks it finds nothing: a dozen while
+    # some 40,000 objects, modules, classes, functions, pydantic validators) lives as
+    # long as the process, so a collection that walks it finds nothing: a dozen while
     # importing, and full ones later in the search, some 20 ms each. So the collector is
-    # off while importing and those objects are frozen out of it for the command, then
+    # off while importing, and those objects are frozen out of it for the command, then
     # unfrozen, so that a process running many commands (the fuzzer's workers, the
     # tests) collects as before. A caller that freezes objects of its own keeps its way.
     # A process that ends with the command keeps them frozen: the interpreter's
-    # collections at exit would walk them all (some 40 ms) for the few cycles among
+    # collections at exit would walk them all (some 70 ms) for the few cycles among
     # them, whose memory goes back to the system with the process.
     ours = gc.get_freeze_count() == 0
     enabled = gc.isenabled()
