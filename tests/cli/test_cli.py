@@ -4,6 +4,7 @@ import io
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -121,6 +122,30 @@ def test_check_imports_neither_rendering_nor_the_bench():
     assert out.strip() == "[]"
     full = run("--help")
     assert full.returncode == 0 and "bench" in full.stdout and "render" in full.stdout
+
+
+def test_main_leaves_the_collector_as_it_found_it(capsys):
+    import gc
+
+    assert gc.get_freeze_count() == 0 and gc.isenabled()
+    assert main(["backends"]) == 0
+    # Frozen for the command only: a process running many commands collects as before.
+    assert gc.get_freeze_count() == 0 and gc.isenabled()
+    gc.freeze()   # a caller's own freeze is left alone (unfreezing would empty it)
+    try:
+        assert main(["backends"]) == 0
+        assert gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
+
+
+def test_the_program_and_the_module_run_the_same_command_line():
+    script = Path(sys.executable).with_name("skelcsp")   # the console script of this environment
+    for argv in ([sys.executable, "-m", "skelcsp", "backends"], [str(script), "backends"]):
+        done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0 and "pybullet" in done.stdout and done.stderr == ""
+    bad = subprocess.run([sys.executable, "-m", "skelcsp", "chek"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "check" in bad.stderr
 
 
 def test_solver_switches_reach_the_options():
