@@ -4,6 +4,7 @@ import io
 import json
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import pytest
@@ -140,7 +141,7 @@ def test_main_leaves_the_collector_as_it_found_it(capsys):
 
 
 def test_the_program_and_the_module_run_the_same_command_line():
-    script = Path(sys.executable).with_name("skelcsp")   # the console script of this environment
+    script = Path(sysconfig.get_path("scripts")) / "skelcsp"   # this environment's console script
     for argv in ([sys.executable, "-m", "skelcsp", "backends"], [str(script), "backends"]):
         done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
         assert done.returncode == 0 and "pybullet" in done.stdout and done.stderr == ""
