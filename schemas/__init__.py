@@ -7,7 +7,7 @@ package (:mod:`~skelcsp.schemas.deadline`, :mod:`~skelcsp.schemas.errors`,
 
 from __future__ import annotations
 
-import importlib
+from skelcsp.schemas.lazy import lazy_exports
 
 #: public name -> module that defines it
 _EXPORTS = {
@@ -20,14 +20,4 @@ _EXPORTS = {
 
 __all__ = list(_EXPORTS)
 
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'skelcsp.schemas' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

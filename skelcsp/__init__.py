@@ -19,7 +19,7 @@ command line.
 
 from __future__ import annotations
 
-import importlib
+from skelcsp.schemas.lazy import lazy_exports
 
 __version__ = "0.1.0"
 
@@ -50,14 +50,4 @@ _EXPORTS = {
 
 __all__ = ["__version__", *_EXPORTS]
 
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'skelcsp' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
