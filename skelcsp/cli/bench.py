@@ -159,7 +159,7 @@ def register(subparsers) -> None:
         "speed-ups of the paper's method and skelcsp's ratios to every other configuration.")
     p.add_argument("--quick", action="store_true",
                    help="a small grid (P1, D1, O1 and O3, one infeasible cell, seeds 0,1, timeout 20 s): "
-                        "a few minutes")
+                        "about a minute")
     p.add_argument("--skeletons", help="comma-separated subset of P1,P2")
     p.add_argument("--domains", help="comma-separated subset of D1,D2")
     p.add_argument("--obstacles", help="comma-separated subset of O1,O2,O3")
