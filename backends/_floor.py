@@ -289,8 +289,9 @@ class FloorMap:
             # obstacle plus the reflected turned part plus a disc of radius c; a 16-gon
             # around the disc gives a superset, one inside it a subset.
             turned = -np.einsum("vj,kij->kvi", part.corners, rot)                  # (K, V, 2)
+            ob_normals = _normals(ob.corners)
             normals = np.concatenate([
-                np.broadcast_to(_normals(ob.corners), (len(rot),) + _normals(ob.corners).shape),
+                np.broadcast_to(ob_normals, (len(rot),) + ob_normals.shape),
                 -np.einsum("vj,kij->kvi", _normals(part.corners), rot),
                 np.broadcast_to(disc_normals, (len(rot),) + disc_normals.shape)], axis=1)
             support = (np.einsum("kmi,vi->kmv", normals, ob.corners).max(-1)

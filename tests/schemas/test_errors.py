@@ -5,7 +5,7 @@ import textwrap
 import pytest
 
 from skelcsp.compiler import compile_skeleton
-from skelcsp.schemas.errors import InputError
+from skelcsp.schemas.errors import Diagnostic, InputError
 from skelcsp.schemas.load import builtin, load_domain, load_scene
 from skelcsp.schemas.skeleton import load_skeleton
 
@@ -176,10 +176,7 @@ def test_only_state_preconditions_are_negated_and_a_negated_one_binds_nothing(tm
     assert any("'above' is neither a parameter nor bound" in p.message for p in problems(e))
 
 
-
 def test_an_input_error_reports_its_count_then_each_problem_up_to_a_limit():
-    from skelcsp.schemas.errors import Diagnostic
-
     err = InputError([Diagnostic("a.yaml", k, 1, f"f{k}", "bad") for k in (1, 2, 3)])
     lines = err.report()
     assert lines[0] == "3 problems in the input:" and len(lines) == 4
