@@ -171,6 +171,30 @@ class PyBulletSimulator(Simulator):
             for hand, h in robots[rname].hands.items():
                 self.set_arm(rname, hand, h.tuck)
 
+    def _filter_allowed(self, uid: int, box_uid: int | None, by_link: dict[str, int],
+                        has_shape: dict[int, bool], allowed) -> None:
+        """Take the robot's allowed pairs out of Bullet's narrowphase.
+
+        No check counts them (``_keep`` drops them by name), but Bullet would still
+        compute them in every ``performCollisionDetection``, and the costliest are the
+        pairs that touch by design (the Panda's link7 and hand, its fingers): GJK plus a
+        penetration-depth solve each time. Taking them out cuts an arm check by about a
+        third with the same answers (docs/backends.md). Distance queries
+        (``getClosestPoints``) do not read this filter and stay filtered by name.
+        """
+        pb, cid = self._pb, self._client
+
+        def key(link: str):
+            if link == BASE_LINK and box_uid is not None:
+                return box_uid, -1
+            index = by_link.get(link)
+            return None if index is None or not has_shape.get(index) else (uid, index)
+
+        for pair in allowed:
+            a, b = (key(link) for link in sorted(pair))
+            if a is not None and b is not None:
+                pb.setCollisionFilterPair(a[0], b[0], a[1], b[1], 0, physicsClientId=cid)
+
     def _add(self, name: str, uid: int) -> None:
         self._uids[name] = uid
         self._names[(uid, -1)] = name
@@ -311,6 +335,7 @@ class PyBulletSimulator(Simulator):
             box_uid = pb.createMultiBody(1.0, col, -1, [0.0, 0.0, half[2]], physicsClientId=cid)
         robot = _Robot(rname, desc, uid, box_uid, com, link_names, ignored=ignored,
                        allowed={frozenset(f"{rname}/{link}" for link in pair) for pair in allowed})
+        self._filter_allowed(uid, box_uid, by_link, has_shape, allowed)
         for link, full in link_names.items():
             self._names[(uid, link)] = full
         self._owner[uid] = rname
