@@ -46,14 +46,13 @@ class TestPyBulletSimulatorContract(SimulatorContract):
     def test_allowed_pairs_are_out_of_the_narrowphase(self, sim, desc):
         # link7 and the hand touch by design (joined through the shapeless link8): Bullet
         # must not compute them, while a pair that may collide still reports its contact.
-        pb, cid, uid = sim.pybullet, sim.client, sim.robot_uids(ROBOT)[0]
-        index = {pb.getJointInfo(uid, j, physicsClientId=cid)[12].decode(): j
-                 for j in range(pb.getNumJoints(uid, physicsClientId=cid))}
+        pb, cid = sim.pybullet, sim.client
+        keys = {name: key for key, name in sim._names.items()}   # "robot/link" -> (uid, link)
         sim.set_arm(ROBOT, HAND, desc.hands[HAND].tuck)
         pb.performCollisionDetection(physicsClientId=cid)
         touching = {frozenset(((cp[1], cp[3]), (cp[2], cp[4]))) for cp in pb.getContactPoints(physicsClientId=cid)}
-        link7, hand = (uid, index["panda_link7"]), (uid, index["panda_hand"])
-        assert pb.getClosestPoints(uid, uid, 0.0, linkIndexA=link7[1], linkIndexB=hand[1], physicsClientId=cid)
+        link7, hand = keys[f"{ROBOT}/panda_link7"], keys[f"{ROBOT}/panda_hand"]
+        assert pb.getClosestPoints(link7[0], hand[0], 0.0, linkIndexA=link7[1], linkIndexB=hand[1], physicsClientId=cid)
         assert frozenset((link7, hand)) not in touching
         # The wrist bent back, the hand meets link5: a pair that may collide, reported.
         sim.set_arm(ROBOT, HAND, [-2.2, -1.4, -2.6, -0.1, 2.1, 0.2, 0.0])
