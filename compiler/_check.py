@@ -10,7 +10,7 @@ from skelcsp.compiler._constraints import PredicateConstraint
 from skelcsp.compiler._explain import explain
 from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._problem import CompiledProblem
-from skelcsp.compiler._result import Result, describe_bindings, describe_domains, describe_failure
+from skelcsp.compiler._result import Result, describe_bindings, describe_domains, describe_empty, describe_failure
 from skelcsp.compiler._solver import SolverOptions
 from skelcsp.compiler._trajectory import build_trajectories, hand_configurations
 from skelcsp.schemas import deadline
@@ -45,6 +45,8 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
 
     Within a :func:`skelcsp.schemas.deadline.limit` (a command's ``--timeout``) the search
     gets at most what is left of it."""
+    if compiled.model.empty():
+        return _nothing_sampled(compiled.model)
     left = deadline.remaining()
     if left is not None and (options.timeout is None or left < options.timeout):
         options = replace(options, timeout=left)
@@ -105,6 +107,25 @@ def _timeout_reason(timeout: float, seconds: float) -> str:
         return f"no answer within the {timeout} s timeout"
     return (f"no answer within the {deadline.seconds():g} s time limit ({seconds:.2f} s of search "
             f"after {deadline.elapsed() - seconds:.2f} s of reading, sampling and starting the backend)")
+
+
+def _nothing_sampled(model) -> Result:
+    """The verdict on a skeleton a pose reference of which sampling gave no candidate:
+    infeasible over the sampled domains, shown without asking the backend anything."""
+    empty = model.empty()
+    first = empty[0]
+    stats = _stats(VerdictMemo(None), model, 0.0, None)   # nothing asked
+    reason = f"sampling gives {first.name} no candidate: {first.why_empty}"
+    # One line per cause: a grasp that fits no opening empties every hand pose derived from it.
+    by_cause: dict[str, dict[int, list[str]]] = {}
+    for v in empty:
+        by_cause.setdefault(v.why_empty, {}).setdefault(v.first_step + 1, []).append(v.name)
+    details = ["no candidate for " + "; ".join(f"{', '.join(names)} (step {step})" for step, names in steps.items())
+               + f": {why}" for why, steps in by_cause.items()]
+    result = Result("infeasible", {}, [], stats, reason, details)
+    result.failure = describe_empty(model)
+    result.domains = describe_domains(None, model, {})
+    return result
 
 
 def _without_variables(compiled: CompiledProblem, memo, backend) -> Result:

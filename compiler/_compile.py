@@ -38,6 +38,10 @@ class Variable:
     defined_by: int | None = None   # index of the constraint that samples it
     group: int = 0                  # ordering group (action order, `orders_with`)
     depth: int = 0                  # intra-action dependency depth
+    #: Why sampling gave no candidate (set only then): a skeleton that needs this pose
+    #: is infeasible before any check (an object wider than every opening of the hand,
+    #: a plane too small for the object), which is a verdict, not a mistake in the input.
+    why_empty: str = ""
 
 
 @dataclass(frozen=True)
@@ -93,6 +97,12 @@ class CSPModel:
 
     def action_index(self) -> dict[str, int]:
         return {n: v.first_step for n, v in self.variables.items()}
+
+    def empty(self) -> list[Variable]:
+        """The variables sampling gave no candidate (:attr:`Variable.why_empty`), in
+        skeleton order."""
+        return sorted((v for v in self.variables.values() if not v.domain),
+                      key=lambda v: (v.first_step, v.group, v.depth))
 
     def static_order(self) -> list[str]:
         """The paper's order with MRV on the sampled (not yet pruned) domain sizes."""
@@ -369,10 +379,7 @@ class _Builder:
                     f"(used by {', '.join(users) or 'nothing'})",
                     "check its spelling" + (f"; {did_you_mean(var.name, [r for r in self.refs.canonical.values() if r != var.name])}")))
             elif not var.domain and var.name not in refused:   # a refused sampling is told already
-                step = self.skeleton.steps[var.first_step]
-                self.problems.append(step.problem(f"step {var.first_step + 1}",
-                                                  f"sampling gave {var.name!r} an empty domain",
-                                                  self._empty_hint(var)))
+                var.why_empty = self._why_empty(var)
         # Scopes: own variables, the anchors they are relative to, and world references.
         for c in self.constraints:
             own = [v for k, v in c.args.values() if k == "ref" and v in self.variables]
@@ -408,21 +415,22 @@ class _Builder:
         found = [d.hands[hand].opening for d in descs if hand in d.hands]
         return found[0] if found else None
 
-    def _empty_hint(self, var: Variable) -> str:
+    def _why_empty(self, var: Variable) -> str:
+        """Why ``var``'s sampler gave it no candidate, in the scene's terms."""
         c = self.constraints[var.defined_by]
         if var.sampler == "placement":
             name = self._task_arg(c, "plane")
             plane, padding = self.scene.planes[name], self.scene.sampling.resolved("placement").padding
-            return (f"plane {name} of the scene ({plane.size[0]:g} x {plane.size[1]:g} m) leaves no room inside "
-                    f"the placement padding ({padding:g} m on each side): enlarge planes.{name}.size or lower "
-                    "sampling.placement.padding")
+            return (f"plane {name} ({plane.size[0]:g} x {plane.size[1]:g} m) leaves no room for a placement "
+                    f"inside its padding of {padding:g} m (sampling.placement.padding)")
         if var.sampler in GRASP_SAMPLERS:
             obj, hand, opening = self._task_arg(c, "object"), self._task_arg(c, "hand"), self._opening(c)
             grasp = self.scene.grasp(obj)
-            return (f"no pair of faces of {obj} that the grasp types ({', '.join(grasp.types)}) close on "
-                    f"fits {hand}'s opening of {opening:.3f} m" if opening is not None
-                    else f"check the grasp settings of {obj}")
-        return f"check the {var.sampler} sampling settings"
+            if opening is not None:
+                return (f"no pair of faces of {obj} that its grasp types ({', '.join(grasp.types)}) close on "
+                        f"fits {hand}'s opening of {opening:.3f} m")
+            return f"the grasp settings of {obj} give no grasp"
+        return f"the {var.sampler} sampler gives no candidate with the scene's sampling settings"
 
     def _anchors(self, var: str) -> list[str]:
         out = []

@@ -52,7 +52,8 @@ class CompiledProblem:
     def describe(self) -> dict:
         """What ``skelcsp compile --json`` prints."""
         return {
-            "variables": [{"name": v.name, "type": v.type, "domain_size": len(v.domain)}
+            "variables": [{"name": v.name, "type": v.type, "domain_size": len(v.domain),
+                           **({"why_empty": v.why_empty} if not v.domain else {})}
                           for v in self.model.variables.values()],
             "constraints": [{"predicate": c.predicate, "kind": c.kind, "variables": list(c.own),
                              "scope": list(c.scope), "step": c.step + 1}

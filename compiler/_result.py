@@ -8,7 +8,7 @@ from skelcsp.compiler._compile import CSPModel
 from skelcsp.compiler._constraints import resolve
 from skelcsp.compiler._solver import SolveReport
 
-__all__ = ["Result", "describe_bindings", "describe_failure", "describe_domains"]
+__all__ = ["Result", "describe_bindings", "describe_failure", "describe_empty", "describe_domains"]
 
 
 @dataclass
@@ -64,19 +64,28 @@ def describe_failure(report: SolveReport, model: CSPModel) -> dict | None:
     wipeout = report.failure
     if wipeout is None:
         return None
-    constraints = []
-    for c in wipeout.constraints:
-        spec = getattr(c, "spec", None)
-        if spec is None:
-            continue
-        step = model.steps[spec.step]
-        constraints.append({"predicate": spec.predicate, "kind": spec.kind, "step": spec.step + 1,
-                            "action": step.action,
-                            "args": {k: v for k, (t, v) in spec.args.items() if t == "task"},
-                            "variables": list(spec.own)})
+    constraints = [_constraint(c.spec, model) for c in wipeout.constraints if getattr(c, "spec", None) is not None]
     return {"variable": wipeout.variable, "type": model.variables[wipeout.variable].type,
             "stage": wipeout.stage, "constraints": constraints,
             "assignment": {k: v.note for k, v in (wipeout.assignment or {}).items()}}
+
+
+def describe_empty(model: CSPModel) -> dict | None:
+    """:attr:`Result.failure` of a skeleton whose first variable without candidates
+    (:meth:`CSPModel.empty`) makes it infeasible before any check: stage ``sampling``,
+    the constraint that samples it."""
+    empty = model.empty()
+    if not empty:
+        return None
+    var = empty[0]
+    return {"variable": var.name, "type": var.type, "stage": "sampling",
+            "constraints": [_constraint(model.constraints[var.defined_by], model)], "assignment": {}}
+
+
+def _constraint(spec, model: CSPModel) -> dict:
+    step = model.steps[spec.step]
+    return {"predicate": spec.predicate, "kind": spec.kind, "step": spec.step + 1, "action": step.action,
+            "args": {k: v for k, (t, v) in spec.args.items() if t == "task"}, "variables": list(spec.own)}
 
 
 def _rejections(rejected, order: list) -> dict:
@@ -92,14 +101,15 @@ def _rejections(rejected, order: list) -> dict:
     return out
 
 
-def describe_domains(report: SolveReport, model: CSPModel, solution: dict, rejected=None) -> dict:
+def describe_domains(report: SolveReport | None, model: CSPModel, solution: dict, rejected=None) -> dict:
     """Every candidate of every variable and what became of it (:attr:`Result.domains`);
     ``rejected`` is the search's log of failing assignments
-    (:class:`~skelcsp.compiler._constraints.PredicateConstraint`)."""
+    (:class:`~skelcsp.compiler._constraints.PredicateConstraint`). Without a ``report``
+    (no search ran) every candidate was kept."""
     out = {}
-    in_search = _rejections(rejected, list(report.order))
+    in_search = _rejections(rejected, list(report.order) if report else [])
     for name, var in model.variables.items():
-        removed = {id(v): c for v, c in report.removed.get(name, [])}
+        removed = {id(v): c for v, c in (report.removed.get(name, []) if report else [])}
         failed = in_search.get(name, {})
         rows = []
         for cand in var.domain:

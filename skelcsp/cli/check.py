@@ -248,7 +248,8 @@ def _compile(args) -> int:
         return 0
     print("variables (pose references):")
     for v in d["variables"]:
-        print(f"  {v['name']:<16} {v['type']:<12} domain {v['domain_size']}")
+        empty = f" (infeasible: {v['why_empty']})" if "why_empty" in v else ""
+        print(f"  {v['name']:<16} {v['type']:<12} domain {v['domain_size']}{empty}")
     print("constraints:")
     for c in d["constraints"]:
         arity = {1: "unary", 2: "binary"}.get(len(c["scope"]), "n-ary")

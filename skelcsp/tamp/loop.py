@@ -224,6 +224,12 @@ def blame(skeleton: Skeleton, result: Result, scene: Scene, domain, backend, opt
         return Blame(step, preds, f"every candidate of {failure['variable']} fails "
                      f"{', '.join(preds)} (node consistency)", list(result.details), 0,
                      time.perf_counter() - start)
+    if failure.get("stage") == "sampling" and failure.get("constraints"):
+        # The step samples a pose reference no candidate of which exists: whatever came
+        # before it, that step cannot be done.
+        spec = failure["constraints"][0]
+        return Blame(spec["step"], [spec["predicate"]], f"sampling gives {failure['variable']} no candidate",
+                     list(result.details), 0, time.perf_counter() - start)
     n = len(skeleton.steps)
     lo, hi, checks, searched = 1, n, 0, {}
     while lo < hi:

@@ -28,6 +28,20 @@ def test_bad_input_exits_2_with_file_line_and_no_traceback(tmp_path):
     assert "Traceback" not in proc.stderr and proc.stdout == ""
 
 
+def test_an_object_no_grasp_fits_is_a_verdict_not_bad_input(tmp_path, capsys):
+    # Exit 1 with the reason, like any infeasible skeleton: a TAMP loop tries another plan.
+    text = (EXAMPLES / "table2-scene.yaml").read_text()
+    narrow = "object03: {shape: box, size: [0.05, 0.05, 0.12]"
+    assert narrow in text
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(text.replace(narrow, "object03: {shape: box, size: [0.12, 0.12, 0.12]"))
+    assert main(["check", "--scene", str(scene), "--quiet", "--json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["status"] == "infeasible" and out["failure"]["stage"] == "sampling"
+    assert out["reason"].startswith("sampling gives Hgrasp no candidate: no pair of faces of object03")
+    assert out["stats"]["pose_checks"] == 0
+
+
 def test_unknown_backend_suggests_the_closest(capsys):
     assert main(["check", "--backend", "pybulet"]) == 2
     assert "did you mean 'pybullet'" in capsys.readouterr().err

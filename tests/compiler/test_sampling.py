@@ -168,12 +168,32 @@ def test_obstacles_take_no_grasp(tmp_path):
     assert e.value.problems[0].field == "obstacles.crate.grasp"
 
 
-def test_an_object_no_hand_can_hold_is_an_input_error_that_says_so(tmp_path):
+def test_an_object_no_hand_can_hold_is_infeasible_before_any_check(tmp_path):
+    # A verdict, not bad input: the skeleton is well formed, the object is too wide.
     obj = OBJECT03.replace("[0.05, 0.05, 0.12]", "[0.10, 0.10, 0.12]")
-    with pytest.raises(InputError) as e:
-        compile_with(scene_file(tmp_path, obj))
-    messages = [(p.message, p.hint) for p in e.value.problems]
-    assert any("Hgrasp" in m and "opening of 0.080 m" in h for m, h in messages)
+    compiled = compile_with(scene_file(tmp_path, obj))
+    result = check(compiled, FakeBackend(compiled.scene, None))
+    assert result.status == "infeasible"
+    assert result.reason.startswith("sampling gives Hgrasp no candidate: ")
+    assert "object03" in result.reason and "opening of 0.080 m" in result.reason
+    assert result.stats["pose_checks"] == result.stats["path_checks"] == 0
+    assert result.failure["stage"] == "sampling" and result.failure["variable"] == "Hgrasp"
+    assert [(c["predicate"], c["step"]) for c in result.failure["constraints"]] == [("graspableHandPose", 2)]
+    # The place's hand poses are derived from the same grasps: one cause, one line.
+    assert len(result.details) == 1 and "Hplace" in result.details[0] and "(step 4)" in result.details[0]
+
+
+def test_a_plane_too_small_for_a_placement_is_infeasible_naming_the_plane(tmp_path):
+    path = scene_file(tmp_path)
+    table02 = "table02: {center: [-1.0, 0.0], size: [0.6, 0.8]"
+    assert table02 in path.read_text()
+    path.write_text(path.read_text().replace(table02, "table02: {center: [-1.0, 0.0], size: [0.04, 0.04]"))
+    compiled = compile_with(path)
+    result = check(compiled, FakeBackend(compiled.scene, None))
+    assert result.status == "infeasible" and result.failure["variable"] == "Oplace"
+    assert "table02" in result.reason and "padding" in result.reason
+    described = {v["name"]: v for v in compiled.describe()["variables"]}
+    assert described["Oplace"]["domain_size"] == 0 and "table02" in described["Oplace"]["why_empty"]
 
 
 # -- beyond the paper: stacking and handing over ----------------------------------------------

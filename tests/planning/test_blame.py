@@ -116,3 +116,23 @@ def test_nothing_new_to_learn_says_so():
     facts, note = learn(KnowsAll(), MAPPING, PlanOutcome("plan", plan_to("table03")),
                         Blame(4, ["placeableObjectPose"], ""))
     assert facts == [] and "known already: (blocked-placement object03 table03)" in note
+
+
+def test_a_step_whose_pose_cannot_be_sampled_is_blamed_without_prefix_checks(tmp_path):
+    # object03 is wider than the gripper opens: the pick-up has no grasp to sample.
+    text = builtin("examples/table3-blocked.yaml").read_text()
+    narrow = "object03: {shape: box, size: [0.05, 0.05, 0.12]"
+    assert narrow in text
+    path = tmp_path / "scene.yaml"
+    path.write_text(text.replace(narrow, "object03: {shape: box, size: [0.12, 0.12, 0.12]"))
+    scene = load_scene(path)
+    robots = load_robots(scene)
+    skeleton = SkeletonBuilder(MAPPING, scene, robots).build(plan_to("table02"), "<plan>")
+    compiled = compile_skeleton(skeleton, scene=scene, domain=MAPPING.domain)
+    backend = FakeBackend(scene, robots)
+    options = options_from("paper", seed=0)
+    result = check(compiled, backend, options)
+    found = blame(skeleton, result, scene, MAPPING.domain, backend, options)
+    assert result.status == "infeasible" and result.failure["stage"] == "sampling"
+    assert found.step == 2 and found.predicates == ["graspableHandPose"] and found.prefix_checks == 0
+    assert "no candidate" in found.evidence
