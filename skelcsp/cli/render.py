@@ -109,8 +109,8 @@ def _run(args) -> int:
                 print(f"skelcsp: {args.result} holds no domains; solving afresh to get them", file=sys.stderr)
             data = _solve(compiled, args)
         info = render_domain(compiled, data, var, args.out or f"domain-{file_safe(var)}.png", seed=args.seed, **common)
-        vtype = compiled.model.variables[var].type
-        print(f"domain of {var} ({vtype}), {len(info.rows)} candidates:")
+        vtype, why = compiled.model.variables[var].type, compiled.model.variables[var].why_empty
+        print(f"domain of {var} ({vtype}), {len(info.rows)} candidates" + (f" ({why})" if why else "") + ":")
         for row in info.rows:
             reason = f"  {row['reason']}" if row["reason"] else ""
             drawn = "" if row["drawn"] else "  (not drawn)"

@@ -207,6 +207,19 @@ def test_cli_domain_view_lists_reasons(solved, tmp_path):
     assert (tmp_path / "d.png").exists()
 
 
+def test_domain_view_of_a_domain_sampling_left_empty_says_why(tmp_path, capsys):
+    text = (EXAMPLES / "table2-scene.yaml").read_text()
+    narrow = "object03: {shape: box, size: [0.05, 0.05, 0.12]"
+    assert narrow in text
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(text.replace(narrow, "object03: {shape: box, size: [0.12, 0.12, 0.12]"))
+    out = tmp_path / "d.png"
+    assert main(["render", "--scene", str(scene), "--domain-view", "Hgrasp", "--out", str(out), "--size", "160x120"]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first.startswith("domain of Hgrasp (hand_pose), 0 candidates (no pair of faces of object03")
+    assert out.exists()
+
+
 def test_frames_one_per_key_pose(solved, tmp_path):
     compiled, result = solved
     info = render_frames(compiled, result, tmp_path / "frames", size=(320, 240))
