@@ -11,6 +11,7 @@ import pytest
 
 from skelcsp.cli import main
 from skelcsp.schemas.load import builtin
+from tests.scenes import too_wide_to_grasp
 
 EXAMPLES = builtin("examples")
 
@@ -30,11 +31,7 @@ def test_bad_input_exits_2_with_file_line_and_no_traceback(tmp_path):
 
 def test_an_object_no_grasp_fits_is_a_verdict_not_bad_input(tmp_path, capsys):
     # Exit 1 with the reason, like any infeasible skeleton: a TAMP loop tries another plan.
-    text = (EXAMPLES / "table2-scene.yaml").read_text()
-    narrow = "object03: {shape: box, size: [0.05, 0.05, 0.12]"
-    assert narrow in text
-    scene = tmp_path / "scene.yaml"
-    scene.write_text(text.replace(narrow, "object03: {shape: box, size: [0.12, 0.12, 0.12]"))
+    scene = too_wide_to_grasp(tmp_path)
     assert main(["check", "--scene", str(scene), "--quiet", "--json"]) == 1
     out = json.loads(capsys.readouterr().out)
     assert out["status"] == "infeasible" and out["failure"]["stage"] == "sampling"

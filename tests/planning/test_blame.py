@@ -9,6 +9,7 @@ from skelcsp.schemas.load import builtin, load_scene
 from skelcsp.tamp.loop import SkeletonBuilder, blame
 from skelcsp.tamp.mapping import load_mapping
 from tests.compiler.fake_backend import FakeBackend
+from tests.scenes import too_wide_to_grasp
 
 MAPPING = load_mapping(builtin("pddl/pick-place.mapping.yaml"))
 SCENE = load_scene(builtin("examples/table3-blocked.yaml"))
@@ -120,12 +121,7 @@ def test_nothing_new_to_learn_says_so():
 
 def test_a_step_whose_pose_cannot_be_sampled_is_blamed_without_prefix_checks(tmp_path):
     # object03 is wider than the gripper opens: the pick-up has no grasp to sample.
-    text = builtin("examples/table3-blocked.yaml").read_text()
-    narrow = "object03: {shape: box, size: [0.05, 0.05, 0.12]"
-    assert narrow in text
-    path = tmp_path / "scene.yaml"
-    path.write_text(text.replace(narrow, "object03: {shape: box, size: [0.12, 0.12, 0.12]"))
-    scene = load_scene(path)
+    scene = load_scene(too_wide_to_grasp(tmp_path, "examples/table3-blocked.yaml"))
     robots = load_robots(scene)
     skeleton = SkeletonBuilder(MAPPING, scene, robots).build(plan_to("table02"), "<plan>")
     compiled = compile_skeleton(skeleton, scene=scene, domain=MAPPING.domain)

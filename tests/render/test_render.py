@@ -19,6 +19,7 @@ from skelcsp.plugins import open_backend
 from skelcsp.schemas.load import builtin
 
 from tests.render.png import difference, read_gif, read_png
+from tests.scenes import too_wide_to_grasp
 
 EXAMPLES = builtin("examples")
 
@@ -208,11 +209,7 @@ def test_cli_domain_view_lists_reasons(solved, tmp_path):
 
 
 def test_domain_view_of_a_domain_sampling_left_empty_says_why(tmp_path, capsys):
-    text = (EXAMPLES / "table2-scene.yaml").read_text()
-    narrow = "object03: {shape: box, size: [0.05, 0.05, 0.12]"
-    assert narrow in text
-    scene = tmp_path / "scene.yaml"
-    scene.write_text(text.replace(narrow, "object03: {shape: box, size: [0.12, 0.12, 0.12]"))
+    scene = too_wide_to_grasp(tmp_path)
     out = tmp_path / "d.png"
     assert main(["render", "--scene", str(scene), "--domain-view", "Hgrasp", "--out", str(out), "--size", "160x120"]) == 0
     first = capsys.readouterr().out.splitlines()[0]
