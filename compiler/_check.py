@@ -7,7 +7,7 @@ from collections.abc import Callable, Hashable
 from dataclasses import dataclass, replace
 
 from skelcsp.compiler._constraints import PredicateConstraint
-from skelcsp.compiler._explain import explain
+from skelcsp.compiler._explain import explain, low_object_hint
 from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._problem import CompiledProblem
 from skelcsp.compiler._result import Result, describe_bindings, describe_domains, describe_empty, describe_failure
@@ -86,6 +86,9 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
         reason, details = explain(report, model)
         result = Result("infeasible", {}, list(report.order), stats, reason, details)
         result.failure = describe_failure(report, model)
+        hint = low_object_hint(model, compiled.scene, result.failure, details)
+        if hint:
+            details.append(hint)
     result.domains = describe_domains(report, model, {}, rejected)
     return result
 

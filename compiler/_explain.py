@@ -6,11 +6,15 @@ import re
 from collections import Counter
 
 from skelcsp.compiler._compile import CSPModel
+from skelcsp.compiler._sampling import GRASP_SAMPLERS
 from skelcsp.compiler._solver import SolveReport
+from skelcsp.schemas.scene import Scene
 
-__all__ = ["explain"]
+__all__ = ["explain", "low_object_hint"]
 
 _MORE = re.compile(r" \(\+\d+ more\)$")
+# A detail line of a gripper link hitting a body: "4x graspableHandPose: robot/panda_hand collides with table01".
+_HIT = re.compile(r"^\d+x \w+: (?P<robot>[^/\s]+)/(?P<link>\S+) collides with (?P<body>\S+)")
 
 
 def _reason(c, assignment: dict) -> str:
@@ -57,3 +61,28 @@ def explain(report: SolveReport, model: CSPModel) -> tuple[str, list[str]]:
             details.append(f"preprocessing kept {kept} of {len(model.variables[name].domain)} "
                            f"candidates of {name} ({top})")
     return head, details
+
+
+def low_object_hint(model: CSPModel, scene: Scene, failure: dict | None, details: list[str]) -> str | None:
+    """A detail line for an object held only from the side whose grasps put the gripper
+    into the plane it stands on (a 4 cm cube, a small sphere): such an object is taken
+    from above, which its grasp settings leave out. None when that is not the story."""
+    if not failure or failure.get("stage") == "sampling" or failure["variable"] not in model.variables:
+        return None
+    var = model.variables[failure["variable"]]
+    if var.sampler not in GRASP_SAMPLERS or var.defined_by is None:
+        return None
+    named = [v for t, v in model.constraints[var.defined_by].args.values() if t == "task"]
+    obj = next((v for v in named if v in scene.objects), None)
+    robot = next((v for v in named if v in model.robots), None)
+    if obj is None or robot is None or scene.objects[obj].on is None or "top" in scene.grasp(obj).types:
+        return None
+    plane = scene.objects[obj].on
+    desc = model.robots[robot]
+    gripper = {link for hand in desc.hands.values() for link in (*hand.gripper_links, hand.end_effector)}
+    hits = [m for m in map(_HIT.match, details) if m and m["robot"] == robot and m["link"] in gripper
+            and m["body"] == plane]
+    if not hits:
+        return None
+    return (f"{obj}'s side grasps put the gripper into {plane}, which {obj} stands on: an object this low "
+            f"is taken from above; give it top grasps (objects.{obj}.grasp: {{types: [side, top]}})")

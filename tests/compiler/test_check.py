@@ -53,6 +53,20 @@ def test_infeasible_in_search_names_the_emptied_domain():
     assert any("no IK solution" in d for d in result.details)
 
 
+def test_side_grasps_that_hit_the_objects_table_suggest_top_grasps():
+    compiled = compile_fake()
+    hit = {"graspable_hand_pose": lambda world, **k: Verdict.fail("robot/ee collides with table01")}
+    result = check(compiled, FakeBackend(compiled.scene, None, rules=hit))
+    assert result.status == "infeasible"
+    assert result.details[-1].startswith("object03's side grasps put the gripper into table01, which object03 stands on")
+    assert "objects.object03.grasp: {types: [side, top]}" in result.details[-1]
+    # The arm, not the gripper, or another body: no such hint.
+    for reason in ("robot/link5 collides with table01", "robot/ee collides with table02"):
+        other = {"graspable_hand_pose": lambda world, reason=reason, **k: Verdict.fail(reason)}
+        result = check(compiled, FakeBackend(compiled.scene, None, rules=other))
+        assert result.status == "infeasible" and not any("side grasps" in d for d in result.details), reason
+
+
 def test_solving_twice_gives_the_same_answer_and_counts():
     compiled = compile_fake()
     first = check(compiled, FakeBackend(compiled.scene, None))
