@@ -45,8 +45,9 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
 
     Within a :func:`skelcsp.schemas.deadline.limit` (a command's ``--timeout``) the search
     gets at most what is left of it."""
-    if compiled.model.empty():
-        return _nothing_sampled(compiled.model)
+    empty = compiled.model.empty()
+    if empty:
+        return _nothing_sampled(compiled.model, empty)
     left = deadline.remaining()
     if left is not None and (options.timeout is None or left < options.timeout):
         options = replace(options, timeout=left)
@@ -112,10 +113,10 @@ def _timeout_reason(timeout: float, seconds: float) -> str:
             f"after {deadline.elapsed() - seconds:.2f} s of reading, sampling and starting the backend)")
 
 
-def _nothing_sampled(model) -> Result:
-    """The verdict on a skeleton a pose reference of which sampling gave no candidate:
-    infeasible over the sampled domains, shown without asking the backend anything."""
-    empty = model.empty()
+def _nothing_sampled(model, empty: list) -> Result:
+    """The verdict on a skeleton whose pose references ``empty`` (:meth:`CSPModel.empty`)
+    sampling gave no candidate: infeasible over the sampled domains, shown without asking
+    the backend anything."""
     first = empty[0]
     stats = _stats(VerdictMemo(None), model, 0.0, None)   # nothing asked
     reason = f"sampling gives {first.name} no candidate: {first.why_empty}"
@@ -126,7 +127,7 @@ def _nothing_sampled(model) -> Result:
     details = ["no candidate for " + "; ".join(f"{', '.join(names)} (step {step})" for step, names in steps.items())
                + f": {why}" for why, steps in by_cause.items()]
     result = Result("infeasible", {}, [], stats, reason, details)
-    result.failure = describe_empty(model)
+    result.failure = describe_empty(model, first)
     result.domains = describe_domains(None, model, {})
     return result
 

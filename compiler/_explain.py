@@ -67,10 +67,10 @@ def low_object_hint(model: CSPModel, scene: Scene, failure: dict | None, details
     """A detail line for an object held only from the side whose grasps put the gripper
     into the plane it stands on (a 4 cm cube, a small sphere): such an object is taken
     from above, which its grasp settings leave out. None when that is not the story."""
-    if not failure or failure.get("stage") == "sampling" or failure["variable"] not in model.variables:
+    if not failure or failure["variable"] not in model.variables:
         return None
     var = model.variables[failure["variable"]]
-    if var.sampler not in GRASP_SAMPLERS or var.defined_by is None:
+    if var.sampler not in GRASP_SAMPLERS:
         return None
     named = [v for t, v in model.constraints[var.defined_by].args.values() if t == "task"]
     obj = next((v for v in named if v in scene.objects), None)

@@ -70,14 +70,10 @@ def describe_failure(report: SolveReport, model: CSPModel) -> dict | None:
             "assignment": {k: v.note for k, v in (wipeout.assignment or {}).items()}}
 
 
-def describe_empty(model: CSPModel) -> dict | None:
-    """:attr:`Result.failure` of a skeleton whose first variable without candidates
-    (:meth:`CSPModel.empty`) makes it infeasible before any check: stage ``sampling``,
-    the constraint that samples it."""
-    empty = model.empty()
-    if not empty:
-        return None
-    var = empty[0]
+def describe_empty(model: CSPModel, var) -> dict:
+    """:attr:`Result.failure` of a skeleton that ``var``, a variable sampling gave no
+    candidate (the first of :meth:`CSPModel.empty`), makes infeasible before any check:
+    stage ``sampling``, the constraint that samples it."""
     return {"variable": var.name, "type": var.type, "stage": "sampling",
             "constraints": [_constraint(model.constraints[var.defined_by], model)], "assignment": {}}
 
