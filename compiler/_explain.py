@@ -14,7 +14,9 @@ __all__ = ["explain", "low_object_hint"]
 
 _MORE = re.compile(r" \(\+\d+ more\)$")
 # A detail line of a gripper link hitting a body: "4x graspableHandPose: robot/panda_hand collides with table01".
-_HIT = re.compile(r"^\d+x \w+: (?P<robot>[^/\s]+)/(?P<link>\S+) collides with (?P<body>\S+)")
+_HIT = re.compile(r"^(?P<n>\d+)x \w+: (?P<robot>[^/\s]+)/(?P<link>\S+) collides with (?P<body>\S+)")
+# Any detail line of the failed variable's own candidates: "6x graspableHandPose: no IK solution".
+_COUNT = re.compile(r"^(?P<n>\d+)x ")
 
 
 def _reason(c, assignment: dict) -> str:
@@ -66,7 +68,10 @@ def explain(report: SolveReport, model: CSPModel) -> tuple[str, list[str]]:
 def low_object_hint(model: CSPModel, scene: Scene, failure: dict | None, details: list[str]) -> str | None:
     """A detail line for an object held only from the side whose grasps put the gripper
     into the plane it stands on (a 4 cm cube, a small sphere): such an object is taken
-    from above, which its grasp settings leave out. None when that is not the story."""
+    from above, which its grasp settings leave out. None when that is not the story:
+    when fewer than half of the failed grasps hit that plane, the object is not what is
+    low (a robot that cannot reach down to a low table finds no IK for most of them, and
+    a finger grazing the table in one is no reason to grasp from above)."""
     if not failure or failure["variable"] not in model.variables:
         return None
     var = model.variables[failure["variable"]]
@@ -82,7 +87,8 @@ def low_object_hint(model: CSPModel, scene: Scene, failure: dict | None, details
     gripper = {link for hand in desc.hands.values() for link in (*hand.gripper_links, hand.end_effector)}
     hits = [m for m in map(_HIT.match, details) if m and m["robot"] == robot and m["link"] in gripper
             and m["body"] == plane]
-    if not hits:
+    failed = sum(int(m["n"]) for m in map(_COUNT.match, details) if m)
+    if not hits or 2 * sum(int(m["n"]) for m in hits) < failed:
         return None
     return (f"{obj}'s side grasps put the gripper into {plane}, which {obj} stands on: an object this low "
             f"is taken from above; give it top grasps (objects.{obj}.grasp: {{types: [side, top]}})")

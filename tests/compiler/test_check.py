@@ -67,6 +67,23 @@ def test_side_grasps_that_hit_the_objects_table_suggest_top_grasps():
         assert result.status == "infeasible" and not any("side grasps" in d for d in result.details), reason
 
 
+def test_no_top_grasp_hint_when_most_grasps_find_no_ik():
+    # A robot that cannot reach down to a low table: most grasps have no IK, a finger
+    # grazes the table in one. The object is not what is low.
+    compiled = compile_fake()
+    calls = []
+
+    def mostly_out_of_reach(world, **k):
+        calls.append(1)
+        return Verdict.fail("robot/ee collides with table01" if len(calls) % 4 == 0 else "no IK solution")
+
+    result = check(compiled, FakeBackend(compiled.scene, None, rules={"graspable_hand_pose": mostly_out_of_reach}))
+    assert result.status == "infeasible"
+    assert any("no IK solution" in d for d in result.details)
+    assert any("collides with table01" in d for d in result.details)
+    assert not any("side grasps" in d for d in result.details)
+
+
 def test_solving_twice_gives_the_same_answer_and_counts():
     compiled = compile_fake()
     first = check(compiled, FakeBackend(compiled.scene, None))
