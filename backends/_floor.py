@@ -10,7 +10,7 @@ are *not connected at that resolution*: like a sampled domain, this is a proof o
 discretisation, not over the continuum (a passage narrower than the lattice can resolve
 is missed), and the reason says so.
 
-Deciding a node costs a simulator check, and a map has about a million nodes, so most are
+Deciding a node costs a simulator check, and a map has a hundred thousand nodes or more, so most are
 decided from outlines first. Every robot part (the world box of each link, held object
 and base box, from :meth:`Simulator.bounding_boxes` at the base's origin, grown by the
 clearance) and every obstacle (a convex outline on the floor with the heights it spans)
@@ -18,14 +18,18 @@ give, per heading, the convex set of base positions where the two could come wit
 clearance (their Minkowski difference). A node outside every such set is free without a
 check. A node inside the set of an *exact* pair -- the description's base box against a
 box obstacle at the same height, which the simulator models exactly -- is blocked
-without a check. The others are *unknown*, and only those reachable from free nodes are
-ever checked, by a flood from the free space inwards; an unknown node no flood reaches
-is enclosed by blocked ones and matters only if a query starts there, which floods it
-then.
-
-A path on the map is an A* search over the lattice between the nodes a query's start and
-goal attach to (by a straight, densely checked motion); the backend re-checks the path
-densely in the simulator, as every path, and falls back to OMPL when that fails.
+without a check. The others are *unknown*, and are checked only when a search needs
+them: a path on the map is an A* search over the lattice from a node the query's start
+attaches to (by a straight, densely checked motion) to one its goal attaches to, and it
+decides each unknown node it reaches, once for the map: a path then costs the checks
+along its way, not those of the whole band around every obstacle. A search that reaches
+no goal node has visited the start's whole component, which is then labelled: no later
+query from it searches again. A search that grows past :data:`_LAZY_POPS` nodes is
+likely to visit a whole component (a proof that two poses are not connected), and the
+map is finished the way that costs less for that: a flood from the free nodes decides
+every unknown node they reach, and array code labels every component at once. The
+backend re-checks the path densely in the simulator, as every path, and falls back to
+OMPL when that fails.
 """
 
 from __future__ import annotations
@@ -45,6 +49,8 @@ __all__ = ["Outline", "FloorMap", "box_outline", "points_outline"]
 State = tuple[float, float, float]
 
 _UNKNOWN, _FREE, _BLOCKED = 0, 1, 2
+# Nodes a lazy search visits before the map is completed at once (FloorMap._complete).
+_LAZY_POPS = 5000
 
 
 @dataclass(frozen=True)
@@ -244,8 +250,10 @@ class FloorMap:
         self.checks = 0
         self.status = np.zeros((self.headings, self.nx, self.ny), np.int8)
         self._outline_pass(list(parts), list(exact_parts))
-        self._flood(np.argwhere(self._frontier()))
-        self._labels: np.ndarray | None = None
+        # Component of each free node a search has visited whole (1, 2, ...; 0: not yet).
+        self._component = np.zeros(self.status.shape, np.int32)
+        self._labelled = 0
+        self._complete_map = False
 
     # -- building ---------------------------------------------------------------------
     def _outline_pass(self, parts: list[Outline], exact_parts: list[Outline]) -> None:
@@ -340,9 +348,14 @@ class FloorMap:
                        <= support[:, m, None, None] + 1e-9)
         layers[:, i0:i1, j0:j1] |= inside
 
-    def _frontier(self) -> np.ndarray:
-        """Unknown nodes next to a free one."""
-        return _dilate(self.status == _FREE) & (self.status == _UNKNOWN)
+    def _decide(self, node) -> int:
+        """The status of ``node``, checked in the simulator if it is unknown."""
+        status = self.status[node]
+        if status == _UNKNOWN:
+            self.checks += 1
+            status = _FREE if self._check(self.state(node)) else _BLOCKED
+            self.status[node] = status
+        return status
 
     def _neighbours(self, k: int, i: int, j: int):
         for dk in (-1, 0, 1):
@@ -356,6 +369,10 @@ class FloorMap:
                     if (dk or di or dj) and 0 <= jj < self.ny:
                         yield kk, ii, jj, dk, di, dj
 
+    def _frontier(self) -> np.ndarray:
+        """Unknown nodes next to a free one."""
+        return _dilate(self.status == _FREE) & (self.status == _UNKNOWN)
+
     def _flood(self, seeds) -> None:
         """Check unknown nodes from ``seeds`` on, spreading through the free ones."""
         status = self.status
@@ -368,17 +385,32 @@ class FloorMap:
                 queue.append(node)
         while queue:
             node = queue.popleft()
-            self.checks += 1
-            if not self._check(self.state(node)):
-                status[node] = _BLOCKED
+            if self._decide(node) != _FREE:
                 continue
-            status[node] = _FREE
             for kk, ii, jj, *_ in self._neighbours(*node):
                 nb = (kk, ii, jj)
                 if status[nb] == _UNKNOWN and nb not in queued:
                     queued.add(nb)
                     queue.append(nb)
-        self._labels = None
+
+    def _complete(self) -> None:
+        """Decide every unknown node a free one reaches (a flood from the free space
+        inwards) and label every component: what a search that would visit most of the
+        map costs less as (the flood checks only the band around obstacles, in lattice
+        order, and the labels are counted in arrays)."""
+        self._flood(np.argwhere(self._frontier()))
+        labels = _components(self.status == _FREE)
+        # New numbers: a label handed out before never names another component.
+        self._component = np.where(labels > 0, labels + self._labelled, 0).astype(np.int32)
+        self._labelled += int(labels.max(initial=0))
+        self._complete_map = True
+
+    def _label(self, nodes) -> int:
+        """Record ``nodes`` as one whole component; its label."""
+        self._labelled += 1
+        index = tuple(np.array(list(nodes)).T)
+        self._component[index] = self._labelled
+        return self._labelled
 
     # -- reading ----------------------------------------------------------------------
     def state(self, node) -> State:
@@ -390,16 +422,13 @@ class FloorMap:
         """Whether ``state`` lies on the floor the map covers."""
         return (self.xs[0] <= state[0] <= self.xs[-1]) and (self.ys[0] <= state[1] <= self.ys[-1])
 
-    @property
-    def labels(self) -> np.ndarray:
-        """Connected component of every free node (1, 2, ...; 0 for the others)."""
-        if self._labels is None:
-            self._labels = _components(self.status == _FREE)
-        return self._labels
+    def component(self, node) -> int:
+        """The label of ``node``'s component once a search has visited it whole, else 0."""
+        return int(self._component[node])
 
     def nearby(self, state: State, cells: int = 2, turns: int = 2) -> list[tuple[int, int, int]]:
-        """Nodes within ``cells`` lattice steps and ``turns`` headings of ``state``,
-        nearest first (ties in lattice order), deciding unknown ones on the way."""
+        """The free nodes within ``cells`` lattice steps and ``turns`` headings of
+        ``state``, nearest first (ties in lattice order), deciding unknown ones."""
         r = self.resolution
         fi, fj = (state[0] - self.x0) / r, (state[1] - self.y0) / r
         fk = (wrap_angle(state[2]) + math.pi) / (2 * math.pi / self.headings)
@@ -418,29 +447,32 @@ class FloorMap:
                     nodes.append((math.hypot((fi - i) * r, (fj - j) * r) + dyaw * self._turn,
                                   (k % self.headings, i, j)))
         nodes.sort()
-        out = [n for _, n in nodes]
-        unknown = [n for n in out if self.status[n] == _UNKNOWN]
-        if unknown:
-            self._flood(unknown)
-        return [n for n in out if self.status[n] == _FREE]
+        return [n for _, n in nodes if self._decide(n) == _FREE]
 
     def path(self, starts: Sequence[tuple[int, int, int]], goals: Sequence[tuple[int, int, int]],
-             goal_xy: tuple[float, float]) -> list[tuple[int, int, int]] | None:
-        """A short lattice path from any of ``starts`` to any of ``goals`` (weighted A*:
-        a feasible path is asked for, and the backend shortens it), or None. A move costs
-        its length, a heading step ``turn_radius`` times its angle."""
+             goal_xy: tuple[float, float],
+             accept: Callable[[tuple[int, int, int]], bool] | None = None) -> list[tuple[int, int, int]] | None:
+        """A short lattice path from any of ``starts`` to any of ``goals`` that
+        ``accept`` takes (weighted A*: a feasible path is asked for, and the backend
+        shortens it), or None (one start's component is then labelled searched). A move
+        costs its length, a heading step ``turn_radius`` times its angle; unknown nodes
+        are decided as the search reaches them."""
         r = self.resolution
         goal_set = set(goals)
         gx, gy = (goal_xy[0] - self.x0) / r, (goal_xy[1] - self.y0) / r
         gk = {k for k, _, _ in goals}
         K = self.headings
 
+        # Heading steps from each heading to the nearest goal heading, times their cost.
+        turn = [min((min(abs(k - q), K - abs(k - q)) for q in gk), default=0) * self._turn for k in range(K)]
+        far = r if gk else 0.0
+
         def h(node):
             k, i, j = node
-            turns = min(min(abs(k - q), K - abs(k - q)) for q in gk)
-            return r * math.hypot(i - gx, j - gy) + turns * self._turn
+            return far * math.hypot(i - gx, j - gy) + turn[k]
 
         best = {s: 0.0 for s in starts}
+        pops = 0
         parent: dict = {s: None for s in starts}
         # Ties go to the deeper node, and the heuristic counts twice: the search heads for
         # the goal instead of widening over equally good headings.
@@ -453,7 +485,15 @@ class FloorMap:
             g = -neg if neg else 0.0
             if g > best[node] + 1e-12:
                 continue
-            if node in goal_set:
+            pops += 1
+            if pops == _LAZY_POPS and not self._complete_map:
+                # A search this wide is likely to visit the whole component: finish the
+                # map the cheaper way, then go on or stop by its labels.
+                self._complete()
+                labels = {int(self._component[s]) for s in starts}
+                if not any(int(self._component[n]) in labels for n in goal_set):
+                    return None
+            if node in goal_set and (accept is None or accept(node)):
                 out = []
                 while node is not None:
                     out.append(node)
@@ -461,7 +501,7 @@ class FloorMap:
                 return out[::-1]
             for kk, ii, jj, dk, di, dj in self._neighbours(*node):
                 nb = (kk, ii, jj)
-                if status[nb] != _FREE:
+                if status[nb] != _FREE and (status[nb] != _UNKNOWN or self._decide(nb) != _FREE):
                     continue
                 cost = steps.get((dk, di, dj))
                 if cost is None:
@@ -471,13 +511,19 @@ class FloorMap:
                     best[nb] = ng
                     parent[nb] = node
                     heapq.heappush(heap, (ng + 2 * h(nb), -ng, nb))
+        # Every free node the start reaches was pushed: that is its whole component
+        # (with several starts, perhaps several components, which stay unlabelled).
+        if len(starts) == 1 and not self._complete_map:
+            self._label(best)
         return None
 
     # -- explaining ---------------------------------------------------------------------
     def region(self, node) -> tuple[float, float, float, float]:
-        """(xmin, xmax, ymin, ymax) of the base positions in ``node``'s component."""
-        lab = self.labels
-        cells = np.argwhere((lab == lab[node]).any(axis=0))
+        """(xmin, xmax, ymin, ymax) of the base positions in ``node``'s component (a
+        free node), which is searched whole if no search has been."""
+        if not self._component[node]:
+            self.path([node], [], (0.0, 0.0))
+        cells = np.argwhere((self._component == self._component[node]).any(axis=0))
         i0, j0 = cells.min(axis=0)
         i1, j1 = cells.max(axis=0)
         return (float(self.xs[i0]), float(self.xs[i1]), float(self.ys[j0]), float(self.ys[j1]))

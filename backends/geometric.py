@@ -796,12 +796,11 @@ class GeometricBackend:
             floor = self.floor_map(world, robot)
             shortcuts: list = []
             if floor is not None and floor.covers(s) and floor.covers(g):
-                at_start = self._attach(floor, s, free_motion)
-                at_goal = self._attach(floor, g, lambda a, b: free_motion(b, a))
-                if at_start and at_goal:
-                    if not set(at_start) & set(at_goal):
-                        return Verdict.fail(self._not_connected(floor, s, g, at_goal))
-                    shortcuts.append(lambda: self._floor_path(floor, s, g, at_start, at_goal, free_motion))
+                route = self._floor_route(floor, s, g, free_motion)
+                if isinstance(route, tuple):
+                    return Verdict.fail(self._not_connected(floor, s, g, route))
+                if route is not None:
+                    shortcuts.append(lambda: route)
             x0, x1, y0, y1 = self._bounds
             pad = 1.5
             bounds = (min(x0, s[0], g[0]) - pad, max(x1, s[0], g[0]) + pad,
@@ -818,42 +817,57 @@ class GeometricBackend:
         return Verdict.ok(path=result.path, resolution=(step, step, step / radius))
 
     @staticmethod
-    def _attach(floor: FloorMap, state, motion_ok) -> dict[int, tuple]:
-        """The floor map's components that ``state`` reaches by a straight motion to a
-        free node nearby: component label -> the nearest such node."""
-        out: dict[int, tuple] = {}
-        labels = floor.labels
-        for node in floor.nearby(state):
-            lab = int(labels[node])
-            if lab not in out and motion_ok(state, floor.state(node)):
-                out[lab] = node
-        return out
+    def _floor_route(floor: FloorMap, s, g, motion_ok):
+        """Waypoints of a floor map path from ``s`` to ``g``: from a free node near ``s``
+        that a straight motion reaches, on the lattice to a free node near ``g`` from
+        which one reaches ``g``, the lattice path's corners shortened greedily where a
+        straight motion is free. A node near ``g`` (a tuple) when no attached start's
+        component holds one that attaches to ``g`` although some does: the two are not
+        connected on the map. None when no path is found otherwise (no node near one
+        end attaches to it)."""
+        near_goal = floor.nearby(g)
+        joins: dict = {}
 
-    @staticmethod
-    def _floor_path(floor: FloorMap, s, g, at_start: dict, at_goal: dict, motion_ok):
-        """Waypoints of a floor map path from ``s`` to ``g``: the lattice path's corners,
-        then shortened greedily where a straight motion is free; None without one."""
-        common = sorted(set(at_start) & set(at_goal))
-        nodes = floor.path([at_start[c] for c in common], [at_goal[c] for c in common], g[:2])
-        if nodes is None:
-            return None
-        states = [s] + [floor.state(n) for n in _corners(nodes)] + [g]
-        out = [s]
-        i = 0
-        while i < len(states) - 1:
-            j = len(states) - 1
-            while j > i + 1 and not motion_ok(states[i], states[j]):
-                j -= 1
-            out.append(states[j])
-            i = j
-        return out[1:-1]
+        def joins_goal(node) -> bool:
+            if node not in joins:
+                joins[node] = motion_ok(floor.state(node), g)
+            return joins[node]
 
-    def _not_connected(self, floor: FloorMap, s, g, at_goal: dict) -> str:
-        """Why no base path exists at the floor map's resolution, and where."""
+        attached = False
+        tried = set()
+        for node in floor.nearby(s):
+            label = floor.component(node)
+            if (label and label in tried) or not motion_ok(s, floor.state(node)):
+                continue
+            attached = True
+            if label and not any(floor.component(n) == label and joins_goal(n) for n in near_goal):
+                tried.add(label)       # a component searched whole holds no goal node that attaches
+                continue
+            nodes = floor.path([node], near_goal, g[:2], accept=joins_goal)
+            if nodes is None:
+                tried.add(floor.component(node))
+            if nodes is not None:
+                states = [s] + [floor.state(n) for n in _corners(nodes)] + [g]
+                out = [s]
+                i = 0
+                while i < len(states) - 1:
+                    j = len(states) - 1
+                    while j > i + 1 and not motion_ok(states[i], states[j]):
+                        j -= 1
+                    out.append(states[j])
+                    i = j
+                return out[1:-1]
+        if attached:
+            return next((n for n in near_goal if joins_goal(n)), None)
+        return None
+
+    def _not_connected(self, floor: FloorMap, s, g, goal_node) -> str:
+        """Why no base path exists at the floor map's resolution, and where (``goal_node``
+        a free node that attaches to ``g``)."""
         at = f"not connected at {floor.resolution:g} m, {floor.headings} headings"
         way = floor.widest_way(s[:2], g[:2], floor.heights)
         if way is None:
-            x0, x1, y0, y1 = floor.region(next(iter(at_goal.values())))
+            x0, x1, y0, y1 = floor.region(goal_node)
             return f"base path: goal region x {x0:.2f}..{x1:.2f}, y {y0:.2f}..{y1:.2f} closed off ({at})"
         width, (x, y) = way
         return f"base path: {at}; the widest way narrows to {width:.2f} m at ({x:.2f}, {y:.2f})"

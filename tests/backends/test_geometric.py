@@ -247,6 +247,8 @@ def test_a_doorway_the_base_fits_through_is_found_and_one_it_does_not_is_not_con
         v = b.valid_base_path(world, robot=ROBOT, start=Pose.from_xy_yaw(-1.5, 0.0, 0.0), goal=goal)
         assert v, v.reason
         (floor,) = b._floor_maps.values()       # the straight motion hits the wall: a map was needed
+        # The search decided the nodes on its way, not the whole band around the walls.
+        assert 0 < floor.checks < (floor.status == 0).sum()
         # Another query in the same world reads the same map.
         assert b.valid_base_path(world, robot=ROBOT, start=Pose.from_xy_yaw(-1.5, -1.0, 0.0), goal=goal)
         assert list(b._floor_maps.values()) == [floor]
@@ -262,6 +264,13 @@ def test_a_doorway_the_base_fits_through_is_found_and_one_it_does_not_is_not_con
         assert not v
         assert v.reason.startswith("base path: not connected at 0.05 m, 16 headings")
         assert "narrows to 0.40 m" in v.reason
+        # The proof labelled the start's component: a second goal beyond the wall is
+        # answered from the labels, without deciding another node.
+        (floor,) = b._floor_maps.values()
+        checks = floor.checks
+        again = b.valid_base_path(_world(narrow), robot=ROBOT, start=Pose.from_xy_yaw(-1.5, 0.0, 0.0),
+                                  goal=Pose.from_xy_yaw(0.3, -0.5, 0.0))
+        assert again.reason.startswith("base path: not connected at 0.05 m") and floor.checks == checks
 
 
 def test_the_narrow_passage_example_is_infeasible_on_the_base_path():
