@@ -648,19 +648,34 @@ class PyBulletSimulator(Simulator):
         done: set[tuple[int, int]] = set()
         for ua in uids:
             owner = self._owner.get(ua)
+            others = [ub for ub in self._env_uids
+                      if ub != ua and not (owner is not None and self._owner.get(ub) == owner) and (ub, ua) not in done]
             # getClosestPoints costs ~15 us per body pair even far apart: ask only the
-            # bodies whose broadphase boxes come within the distance of this one's.
-            lo, hi = self._aabb(ua)
-            near = {u for u, _ in pb.getOverlappingObjects([v - distance for v in lo], [v + distance for v in hi],
-                                                           physicsClientId=cid) or ()}
+            # bodies whose broadphase boxes come within the distance of this one's. A
+            # body's box is read link by link (the TIAGo's 48 cost 0.15 ms), so when this
+            # body has more links than the others together, each other body's box asks
+            # the broadphase whether a link of this one comes near instead. Either way
+            # every pair with a point within the distance is asked: such a point lies in
+            # a link box of each.
+            if len(self._links[ua]) > sum(len(self._links[ub]) for ub in others):
+                near = [ub for ub in others if self._comes_near(ub, ua, distance)]
+            else:
+                lo, hi = self._aabb(ua)
+                found_near = {u for u, _ in pb.getOverlappingObjects([v - distance for v in lo], [v + distance for v in hi],
+                                                                     physicsClientId=cid) or ()}
+                near = [ub for ub in others if ub in found_near]
             for ub in sorted(near):
-                if ub == ua or (owner is not None and self._owner.get(ub) == owner) or (ub, ua) in done:
-                    continue
                 done.add((ua, ub))
                 for pt in pb.getClosestPoints(ua, ub, distance, physicsClientId=cid):
                     a, b = (pt[1], pt[3]), (pt[2], pt[4])
                     if sel is None or self._in(a, sel) or self._in(b, sel):
                         yield pt, a, b
+
+    def _comes_near(self, ub: int, ua: int, distance: float) -> bool:
+        """Whether a link box of body ``ua`` comes within ``distance`` of body ``ub``'s box."""
+        lo, hi = self._aabb(ub)
+        return any(u == ua for u, _ in self._pb.getOverlappingObjects(
+            [v - distance for v in lo], [v + distance for v in hi], physicsClientId=self._client) or ())
 
     def proximity(self, bodies: Sequence[str], horizon: float,
                   ignore: frozenset[frozenset[str]] = frozenset()) -> Proximity:
