@@ -98,6 +98,8 @@ class ArmIK:
         self._seed = seed
         self.restarts = restarts
         self.memo: dict[tuple, Config | None] = {}
+        # Where no solution was kept but some were found, the robot's own pair the first hit.
+        self._self_hits: dict[tuple, tuple[str, str]] = {}
         self._restart_sets: dict[tuple, list[Config]] = {}
         self._reach: dict[tuple[str, str], float] = {}
 
@@ -172,9 +174,20 @@ class ArmIK:
             self._restart_sets[key] = found
         return found
 
-    def _self_collides(self, robot: str) -> bool:
+    def _self_hit(self, robot: str) -> tuple[str, str] | None:
+        """A pair of the robot's own links (or base) in contact, if any."""
         mine = f"{robot}/"
-        return any(a.startswith(mine) and b.startswith(mine) for a, b in self._sim.collisions([robot]))
+        return next(((a, b) for a, b in self._sim.collisions([robot]) if a.startswith(mine) and b.startswith(mine)),
+                    None)
+
+    def failure(self, robot: str, hand: str, base: Pose, target: Pose, what: str = "") -> str:
+        """Why :meth:`solve` gave None for this target (``what`` names it in the text):
+        no descent converged, or every solution found hit the robot itself (which pair)."""
+        hit = self._self_hits.get((robot, hand, base, target))
+        why = f"no IK solution{what} ({self.restarts} restarts"
+        if hit is None:
+            return why + ")"
+        return why + f"; the solutions found hit the robot itself: {hit[0]} with {hit[1]})"
 
     def solve(self, robot: str, hand: str, base: Pose, target: Pose, first: Config | None = None) -> Config | None:
         """The arm configuration the checks use for the hand at ``target`` with the base
@@ -212,6 +225,7 @@ class ArmIK:
         candidates = []
         restart_set = self._restart_set(robot, hand, randoms)
         found = None
+        hit = None
         for attempt in range(len(seeds) + randoms):
             seeded = attempt < len(seeds)
             start = seeds[attempt] if seeded else restart_set[attempt - len(seeds)]
@@ -221,7 +235,9 @@ class ArmIK:
                 continue
             q = tuple(float(v) for v in q)
             staging.arm(robot, hand, q)
-            if self._self_collides(robot):
+            pair = self._self_hit(robot)
+            if pair is not None:
+                hit = hit or pair
                 continue
             if seeded:
                 found = q
@@ -230,6 +246,8 @@ class ArmIK:
         if found is None and candidates:
             ref = seeds[0]
             found = min(candidates, key=lambda c: sum((a - b) ** 2 for a, b in zip(c, ref)))
+        if found is None and hit is not None:
+            self._self_hits[key] = hit
         self.memo[key] = found
         return found
 

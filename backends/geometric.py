@@ -472,7 +472,7 @@ class GeometricBackend:
         every hand-pose predicate."""
         q = self._ik.solve(robot, hand, base, hand_pose)
         if q is None:
-            return Verdict.fail(f"no IK solution ({self.options.ik_restarts} restarts)")
+            return Verdict.fail(self._ik.failure(robot, hand, base, hand_pose))
         held = tuple(world.held if held is None else held)
         travel, bad = self._travel(robot, held, skip=hand)
         if bad is not None:
@@ -660,7 +660,7 @@ class GeometricBackend:
         for which, pose in ((hand, hand_pose), (receiver, take)):
             q = self._ik.solve(robot, which, base, pose)
             if q is None:
-                return Verdict.fail(f"no IK solution for {which} ({self.options.ik_restarts} restarts)")
+                return Verdict.fail(self._ik.failure(robot, which, base, pose, f" for {which}"))
             arms[which] = q
         attached = self.stage(world, robot, base, arms)
         clear = self._clear(robot, attached)
@@ -889,7 +889,7 @@ class GeometricBackend:
             return Verdict.fail(f"{hand} cannot stay put while it moves")
         q = self.arm_ik(robot, other, base, other_pose)
         if q is None:
-            return Verdict.fail(f"no IK solution for {other} ({self.options.ik_restarts} restarts)")
+            return Verdict.fail(self._ik.failure(robot, other, base, other_pose, f" for {other}"))
         return self._hand_path(world, robot, hand, base, start, goal, {other: q})
 
     def _hand_path(self, world: World, robot: str, hand: str, base: Pose, start: Pose | str,
@@ -918,8 +918,7 @@ class GeometricBackend:
                 continue
             q = self._ik.solve(robot, hand, base, pose)
             if q is None:
-                return Verdict.fail(f"no IK solution for the {label} hand pose "
-                                    f"({opt.ik_restarts} restarts)")
+                return Verdict.fail(self._ik.failure(robot, hand, base, pose, f" for the {label} hand pose"))
             configs.append(q)
         upright = self._upright(robot, hand, mine, bound)
         ends = []

@@ -372,3 +372,19 @@ def test_from_above_comes_straight_down_onto_the_pose(scene):
             heights.append(ee.xyz[2] - grasp.xyz[2])
         assert heights[0] == pytest.approx(0.1, abs=2e-3) and heights[-1] == pytest.approx(0.0, abs=2e-3)
         assert all(a > b for a, b in zip(heights, heights[1:]))
+
+
+def test_no_ik_solution_says_when_the_solutions_found_hit_the_robot_itself():
+    scene = contract_scene()
+    with PyBulletBackend(scene, _robots(scene)) as b:
+        # The hand pointing down beside the base box: descents converge into the base.
+        into_base = Pose.from_axis_angle((0, 1, 0), math.pi / 2, (-0.2, 0.0, 0.2))
+        assert b._ik.solve(ROBOT, HAND, Pose(), into_base) is None
+        why = b._ik.failure(ROBOT, HAND, Pose(), into_base)
+        assert why.startswith("no IK solution (10 restarts; the solutions found hit the robot itself: ")
+        a, b_ = why.rsplit(": ", 1)[1].rstrip(")").split(" with ")
+        assert a.startswith(f"{ROBOT}/") and b_.startswith(f"{ROBOT}/")
+        # Out of reach: nothing converged, and the reason stays the plain one.
+        far = Pose.from_axis_angle((0, 1, 0), math.pi / 2, (3.0, 0.0, 0.5))
+        assert b._ik.solve(ROBOT, HAND, Pose(), far) is None
+        assert b._ik.failure(ROBOT, HAND, Pose(), far) == "no IK solution (10 restarts)"
