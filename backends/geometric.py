@@ -846,17 +846,17 @@ class GeometricBackend:
             nodes = floor.path([node], near_goal, g[:2], accept=joins_goal)
             if nodes is None:
                 tried.add(floor.component(node))
-            if nodes is not None:
-                states = [s] + [floor.state(n) for n in _corners(nodes)] + [g]
-                out = [s]
-                i = 0
-                while i < len(states) - 1:
-                    j = len(states) - 1
-                    while j > i + 1 and not motion_ok(states[i], states[j]):
-                        j -= 1
-                    out.append(states[j])
-                    i = j
-                return out[1:-1]
+                continue
+            states = [s] + [floor.state(n) for n in _corners(nodes)] + [g]
+            out = [s]
+            i = 0
+            while i < len(states) - 1:
+                j = len(states) - 1
+                while j > i + 1 and not motion_ok(states[i], states[j]):
+                    j -= 1
+                out.append(states[j])
+                i = j
+            return out[1:-1]
         if attached:
             return next((n for n in near_goal if joins_goal(n)), None)
         return None
