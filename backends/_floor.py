@@ -50,7 +50,7 @@ State = tuple[float, float, float]
 
 _UNKNOWN, _FREE, _BLOCKED = 0, 1, 2
 # Nodes a lazy search visits before the map is completed at once (FloorMap._complete).
-_LAZY_POPS = 5000
+_LAZY_POPS = 2000
 
 
 @dataclass(frozen=True)
@@ -450,13 +450,12 @@ class FloorMap:
         return [n for _, n in nodes if self._decide(n) == _FREE]
 
     def path(self, starts: Sequence[tuple[int, int, int]], goals: Sequence[tuple[int, int, int]],
-             goal_xy: tuple[float, float],
-             accept: Callable[[tuple[int, int, int]], bool] | None = None) -> list[tuple[int, int, int]] | None:
-        """A short lattice path from any of ``starts`` to any of ``goals`` that
-        ``accept`` takes (weighted A*: a feasible path is asked for, and the backend
-        shortens it), or None (one start's component is then labelled searched). A move
-        costs its length, a heading step ``turn_radius`` times its angle; unknown nodes
-        are decided as the search reaches them."""
+             goal_xy: tuple[float, float]) -> list[tuple[int, int, int]] | None:
+        """A short lattice path from any of ``starts`` to any of ``goals`` (weighted A*:
+        a feasible path is asked for, and the backend shortens it), or None (one start's
+        component is then labelled searched). A move costs its length, a heading step
+        ``turn_radius`` times its angle; unknown nodes are decided as the search reaches
+        them."""
         r = self.resolution
         goal_set = set(goals)
         gx, gy = (goal_xy[0] - self.x0) / r, (goal_xy[1] - self.y0) / r
@@ -493,7 +492,7 @@ class FloorMap:
                 labels = {int(self._component[s]) for s in starts}
                 if not any(int(self._component[n]) in labels for n in goal_set):
                     return None
-            if node in goal_set and (accept is None or accept(node)):
+            if node in goal_set:
                 out = []
                 while node is not None:
                     out.append(node)

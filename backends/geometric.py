@@ -818,48 +818,53 @@ class GeometricBackend:
 
     @staticmethod
     def _floor_route(floor: FloorMap, s, g, motion_ok):
-        """Waypoints of a floor map path from ``s`` to ``g``: from a free node near ``s``
-        that a straight motion reaches, on the lattice to a free node near ``g`` from
-        which one reaches ``g``, the lattice path's corners shortened greedily where a
-        straight motion is free. A node near ``g`` (a tuple) when no attached start's
-        component holds one that attaches to ``g`` although some does: the two are not
-        connected on the map. None when no path is found otherwise (no node near one
-        end attaches to it)."""
+        """Waypoints of a floor map path from ``s`` to ``g``, or why there is none.
+
+        The start attaches to the nearest free node near ``s`` that a straight motion
+        reaches, the goal to the nearest free node near ``g`` from which one reaches
+        ``g`` and that lies in the start node's component; the lattice path between
+        them has its corners shortened greedily where a straight motion is free. Returns
+        the waypoints; a node near ``g`` (a tuple) when nodes attach at both ends but no
+        start node's component holds an attached goal node (not connected on the map);
+        None when no node near one end attaches to it."""
         near_goal = floor.nearby(g)
         joins: dict = {}
 
-        def joins_goal(node) -> bool:
+        def attaches(node) -> bool:
             if node not in joins:
                 joins[node] = motion_ok(floor.state(node), g)
             return joins[node]
 
+        first_goal = next((n for n in near_goal if attaches(n)), None)
+        if first_goal is None:
+            return None
         attached = False
         tried = set()
         for node in floor.nearby(s):
-            label = floor.component(node)
-            if (label and label in tried) or not motion_ok(s, floor.state(node)):
+            if floor.component(node) in tried or not motion_ok(s, floor.state(node)):
                 continue
             attached = True
-            if label and not any(floor.component(n) == label and joins_goal(n) for n in near_goal):
-                tried.add(label)       # a component searched whole holds no goal node that attaches
-                continue
-            nodes = floor.path([node], near_goal, g[:2], accept=joins_goal)
-            if nodes is None:
-                tried.add(floor.component(node))
-                continue
-            states = [s] + [floor.state(n) for n in _corners(nodes)] + [g]
-            out = [s]
-            i = 0
-            while i < len(states) - 1:
-                j = len(states) - 1
-                while j > i + 1 and not motion_ok(states[i], states[j]):
-                    j -= 1
-                out.append(states[j])
-                i = j
-            return out[1:-1]
-        if attached:
-            return next((n for n in near_goal if joins_goal(n)), None)
-        return None
+            for goal in near_goal:
+                # A search that failed labelled the start's component: a goal node
+                # outside it needs neither its motion checked nor a second search.
+                label = floor.component(node)
+                if (label and floor.component(goal) != label) or not attaches(goal):
+                    continue
+                nodes = floor.path([node], [goal], g[:2])
+                if nodes is None:
+                    continue
+                states = [s] + [floor.state(n) for n in _corners(nodes)] + [g]
+                out = [s]
+                i = 0
+                while i < len(states) - 1:
+                    j = len(states) - 1
+                    while j > i + 1 and not motion_ok(states[i], states[j]):
+                        j -= 1
+                    out.append(states[j])
+                    i = j
+                return out[1:-1]
+            tried.add(floor.component(node) or node)
+        return first_goal if attached else None
 
     def _not_connected(self, floor: FloorMap, s, g, goal_node) -> str:
         """Why no base path exists at the floor map's resolution, and where (``goal_node``

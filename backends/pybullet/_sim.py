@@ -137,6 +137,7 @@ class PyBulletSimulator(Simulator):
         self._owner: dict[int, str] = {}               # uid -> robot name, for robot bodies
         self._park: dict[str, tuple[float, float, float]] = {}
         self._env_uids: list[int] = []                 # every uid, for distance queries
+        self._fewer_links: dict[tuple[int, int], tuple[int, ...] | None] = {}   # see _others
         self._links: dict[int, list[int]] = {}         # uid -> its links that have shapes
         self._ignored: set[str] = set()                # robot links no check looks at
 
@@ -648,8 +649,6 @@ class PyBulletSimulator(Simulator):
         done: set[tuple[int, int]] = set()
         for ua in uids:
             owner = self._owner.get(ua)
-            others = [ub for ub in self._env_uids
-                      if ub != ua and not (owner is not None and self._owner.get(ub) == owner) and (ub, ua) not in done]
             # getClosestPoints costs ~15 us per body pair even far apart: ask only the
             # bodies whose broadphase boxes come within the distance of this one's. A
             # body's box is read link by link (the TIAGo's 48 cost 0.15 ms), so when this
@@ -657,19 +656,33 @@ class PyBulletSimulator(Simulator):
             # the broadphase whether a link of this one comes near instead. Either way
             # every pair with a point within the distance is asked: such a point lies in
             # a link box of each.
-            if len(self._links[ua]) > sum(len(self._links[ub]) for ub in others):
+            others = self._others(ua)
+            if others is not None:
                 near = [ub for ub in others if self._comes_near(ub, ua, distance)]
             else:
                 lo, hi = self._aabb(ua)
-                found_near = {u for u, _ in pb.getOverlappingObjects([v - distance for v in lo], [v + distance for v in hi],
-                                                                     physicsClientId=cid) or ()}
-                near = [ub for ub in others if ub in found_near]
+                near = {u for u, _ in pb.getOverlappingObjects([v - distance for v in lo], [v + distance for v in hi],
+                                                               physicsClientId=cid) or ()}
             for ub in sorted(near):
+                if ub == ua or (owner is not None and self._owner.get(ub) == owner) or (ub, ua) in done:
+                    continue
                 done.add((ua, ub))
                 for pt in pb.getClosestPoints(ua, ub, distance, physicsClientId=cid):
                     a, b = (pt[1], pt[3]), (pt[2], pt[4])
                     if sel is None or self._in(a, sel) or self._in(b, sel):
                         yield pt, a, b
+
+    def _others(self, ua: int) -> tuple[int, ...] | None:
+        """The bodies of other owners than ``ua``'s when ``ua`` has more links than
+        they have together (then each of their boxes is read, not ``ua``'s), else None."""
+        key = (ua, len(self._env_uids))
+        if key not in self._fewer_links:
+            owner = self._owner.get(ua)
+            others = tuple(ub for ub in self._env_uids
+                           if ub != ua and not (owner is not None and self._owner.get(ub) == owner))
+            fewer = len(self._links[ua]) > sum(len(self._links[ub]) for ub in others)
+            self._fewer_links[key] = others if fewer else None
+        return self._fewer_links[key]
 
     def _comes_near(self, ub: int, ua: int, distance: float) -> bool:
         """Whether a link box of body ``ua`` comes within ``distance`` of body ``ub``'s box."""

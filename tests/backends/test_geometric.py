@@ -273,6 +273,36 @@ def test_a_doorway_the_base_fits_through_is_found_and_one_it_does_not_is_not_con
         assert again.reason.startswith("base path: not connected at 0.05 m") and floor.checks == checks
 
 
+def test_a_floor_map_decided_lazily_answers_as_one_finished_at_once(monkeypatch):
+    from skelcsp.backends._floor import FloorMap
+
+    queries = [((-1.5, 0.0, 0.0), (0.2, 0.0, 0.0)), ((-1.5, -1.0, 1.0), (0.8, 1.2, 3.0)),
+               ((0.3, -1.5, 0.0), (-1.8, 1.5, -1.5)), ((-1.5, 0.0, 0.0), (-1.0, 1.5, 0.5))]
+
+    def answers():
+        out = []
+        for width in (0.75, 0.40):
+            scene = _doorway(width)
+            with PyBulletBackend(scene, _robots(scene)) as b:
+                for s, g in queries:
+                    v = b.valid_base_path(_world(scene), robot=ROBOT, start=Pose.from_xy_yaw(*s),
+                                          goal=Pose.from_xy_yaw(*g))
+                    out.append((v.holds, v.reason, v.path))
+                assert b._floor_maps        # the straight motions and detours hit the wall
+        return out
+
+    lazy = answers()
+    assert any(holds for holds, *_ in lazy) and any(not holds for holds, *_ in lazy)
+    build = FloorMap.__init__
+
+    def finished(self, *args, **kwargs):
+        build(self, *args, **kwargs)
+        self._complete()
+
+    monkeypatch.setattr(FloorMap, "__init__", finished)
+    assert answers() == lazy
+
+
 def test_the_narrow_passage_example_is_infeasible_on_the_base_path():
     import skelcsp
     from skelcsp.schemas.load import builtin
