@@ -291,15 +291,19 @@ def test_a_floor_map_decided_lazily_answers_as_one_finished_at_once(monkeypatch)
                 assert b._floor_maps        # the straight motions and detours hit the wall
         return out
 
-    lazy = answers()
-    assert any(holds for holds, *_ in lazy) and any(not holds for holds, *_ in lazy)
+    # No exact part (as on the TIAGo, whose base is a mesh): every node near a wall is
+    # unknown until the simulator is asked, so how much of the map is decided matters.
     build = FloorMap.__init__
 
-    def finished(self, *args, **kwargs):
-        build(self, *args, **kwargs)
-        self._complete()
+    def inexact(self, *args, finish=False, **kwargs):
+        build(self, *args[:7], (), *args[8:], **kwargs)
+        if finish:
+            self._complete()
 
-    monkeypatch.setattr(FloorMap, "__init__", finished)
+    monkeypatch.setattr(FloorMap, "__init__", inexact)
+    lazy = answers()
+    assert any(holds for holds, *_ in lazy) and any(not holds for holds, *_ in lazy)
+    monkeypatch.setattr(FloorMap, "__init__", lambda self, *a, **k: inexact(self, *a, finish=True, **k))
     assert answers() == lazy
 
 
