@@ -23,21 +23,19 @@ machine, and "no path" means "none within N states checked", which the reason sa
 
 Random numbers and determinism
 ------------------------------
-``ompl.util.RNG.setSeed`` seeds one process-wide seed generator, and only until the first
-OMPL ``RNG`` exists; from then on it refuses (and logs an error). Every sampler, nearest-
-neighbour structure and simplifier that OMPL creates takes its own seed as the *next*
-number of that generator. This implies that (a) a plan cannot be seeded per query: the
-k-th planner of a process gets the k-th seeds whatever we ask, and (b) a process that
-never calls ``setSeed`` seeds from the clock, so two runs differ. Hence
-:func:`seed_process` is called by every backend before it plans: the first call in a
-process fixes OMPL's seed from the backend's seed, so two processes started with the
-same seed that ask the same queries in the same order (the solver is deterministic) get
-the same paths and verdicts. The seed is handed to OMPL just before the process's first
-OMPL object is made, and OMPL is imported only then: a check whose motions all pass
-step 1 never loads it. The budget is counted, so this holds on any machine load. Within
-a process, a verdict that needed OMPL can still depend on how many plans came before it;
-step 1 makes most verdicts independent of that, and the default budget lies far above
-what feasible queries take, so that one is found whatever seeds its planner gets.
+Every OMPL sampler and nearest-neighbour structure takes its seed as the next number of
+one process-wide seed generator, which ``ompl.util.RNG.setSeed`` reseeds. OMPL logs an
+error when that happens after the first seed was drawn ("Changing seed now will not lead
+to deterministic sampling"), but reseeds all the same: ``RNGSeedGenerator::setSeed`` in
+OMPL's ``RandomNumbers.cpp`` reseeds its generator after the check, and a plan made
+right after ``setSeed(s)`` checks the same states every time (docs/backends.md). So
+each solve reseeds the stream just before it makes its planner, from the backend's seed,
+the query's start and goal and the attempt number (:func:`query_seed`), with OMPL's log
+silenced for that call. A path verdict is then a function of the seed and the query
+alone: the same in any process, whatever was planned before it, in whatever order a
+search, a batch or a worker pool asks. The budget is counted, so this holds on any
+machine load. OMPL is imported only when a motion gets that far: a check whose motions
+all pass step 1 never loads it.
 """
 
 from __future__ import annotations
@@ -51,17 +49,11 @@ from typing import Callable, Sequence
 
 from skelcsp.schemas.geometry import wrap_angle
 
-__all__ = ["PlanResult", "seed_process", "plan_se2", "plan_joints", "stable_seed", "shorten",
+__all__ = ["PlanResult", "query_seed", "plan_se2", "plan_joints", "stable_seed", "shorten",
            "interpolate_se2", "interpolate_joints", "all_valid", "first_shortcut"]
 
 State = tuple[float, ...]
 Validity = Callable[[State], bool]
-
-# The seed OMPL's generator is given in this process (None: not yet chosen), and whether
-# it was handed over. Plain values: keeping an OMPL object here would leak at exit.
-_process_seed: int | None = None
-_seed_applied = False
-
 
 @dataclass(frozen=True)
 class PlanResult:
@@ -86,32 +78,25 @@ def stable_seed(*parts) -> int:
     return int.from_bytes(digest, "big") >> 1
 
 
-def seed_process(seed: int) -> int:
-    """Seed OMPL's process-wide generator once, from ``seed``; returns the OMPL seed in
-    force (the first caller's). Later calls, with any seed, change nothing."""
-    global _process_seed
-    if _process_seed is None:
-        _process_seed = stable_seed("ompl", seed) % (2**31 - 1) + 1   # OMPL rejects 0
-    return _process_seed
+def query_seed(seed: int, start: State, goal: State, attempt: int) -> int:
+    """OMPL's seed for one solve: a function of the backend's ``seed``, the query and
+    the attempt, in OMPL's range (1 .. 2**31 - 1; it rejects 0)."""
+    return stable_seed("ompl", seed, start, goal, attempt) % (2**31 - 1) + 1
 
 
-def _ompl_base():
-    """``ompl.base``, with OMPL's generator seeded first (once per process)."""
-    global _seed_applied
-    import ompl.base as ob
+def _reseed(ompl_seed: int) -> None:
+    """Restart OMPL's process-wide seed generator at ``ompl_seed``.
+
+    After the first seed was drawn OMPL logs an error here and reseeds anyway (see the
+    module docstring); the log is silenced so that it does not reach the user."""
     import ompl.util as ou
 
-    if not _seed_applied and _process_seed is not None:
-        _seed_applied = True
-        # If something else in the process created an OMPL RNG first, setSeed logs an
-        # error and does nothing; silence the log, there is nothing better to do then.
-        level = ou.getLogLevel()
-        ou.setLogLevel(ou.LOG_NONE)
-        try:
-            ou.RNG.setSeed(_process_seed)
-        finally:
-            ou.setLogLevel(level)
-    return ob
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        ou.RNG.setSeed(ompl_seed)
+    finally:
+        ou.setLogLevel(level)
 
 
 def interpolate_se2(a: State, b: State, step: float, radius: float) -> list[State]:
@@ -156,15 +141,18 @@ def all_valid(states: Sequence[State], valid: Validity) -> bool:
 
 
 def _plan(space, to_state, from_state, valid: Validity, start: State, goal: State,
-          resolution: float, budget: int, reach: float | None = None) -> tuple[list[State] | None, int]:
-    """One RRT-Connect solve stopped after ``budget`` validity calls: the raw path (list
-    of states) or None, and the number of states checked. ``reach`` is the planner's
-    range, the longest edge it grows (None: OMPL's default, a fifth of the space's
-    extent)."""
+          resolution: float, budget: int, ompl_seed: int,
+          reach: float | None = None) -> tuple[list[State] | None, int]:
+    """One RRT-Connect solve stopped after ``budget`` validity calls, its random numbers
+    drawn from ``ompl_seed``: the raw path (list of states) or None, and the number of
+    states checked. ``reach`` is the planner's range, the longest edge it grows (None:
+    OMPL's default, a fifth of the space's extent)."""
     import ompl.base as ob
     import ompl.geometric as og
     import ompl.util as ou
 
+    # Before the planner exists: its sampler and trees draw their seeds as they are made.
+    _reseed(ompl_seed)
     ou.setLogLevel(ou.LOG_WARN)
     checked = 0
 
@@ -221,10 +209,10 @@ def shorten(states: Sequence[State], densify, dense_valid: Validity) -> tuple[St
     farthest later one the dense check lets it reach.
 
     RRT-Connect's raw paths wander (a loop of the arm on its way to a table); a robot
-    should not. OMPL's own ``PathSimplifier`` would do this, but it draws from OMPL's
-    process-wide generator, so its result would depend on the plans made before it in
-    the process; this greedy pass is a function of the path alone. It is not counted
-    against the budget: the verdict is already decided.
+    should not. OMPL's own ``PathSimplifier`` would do this, with random shortcuts and
+    at more cost than the plan itself (docs/backends.md); this greedy pass is a function
+    of the path alone. It is not counted against the budget: the verdict is already
+    decided.
     """
     out = [states[0]]
     i, last = 0, len(states) - 1
@@ -238,7 +226,7 @@ def shorten(states: Sequence[State], densify, dense_valid: Validity) -> tuple[St
 
 
 def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
-         budget, attempts, shortcuts=(), straight=True, reach=None) -> PlanResult:
+         budget, attempts, seed, shortcuts=(), straight=True, reach=None) -> PlanResult:
     """Plan: straight motion, shortcuts, then RRT-Connect on ``make_space()`` (its state
     space and validity resolution; made only if it comes to that)."""
     t0 = time.perf_counter()
@@ -254,7 +242,8 @@ def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, dens
         tries += 1
         if space is None:
             space, resolution = make_space()
-        raw, n = _plan(space, to_state, from_state, valid, start, goal, resolution, budget - checked, reach)
+        raw, n = _plan(space, to_state, from_state, valid, start, goal, resolution, budget - checked,
+                       query_seed(seed, start, goal, tries), reach)
         checked += n
         if raw is None:
             break
@@ -272,7 +261,8 @@ def _run(make_space, to_state, from_state, valid, dense_valid, start, goal, dens
 def plan_se2(valid: Validity, start: State, goal: State,
              bounds: tuple[float, float, float, float], *, budget: int = 10000,
              dense_valid: Validity | None = None, step: float = 0.02, dense_step: float = 0.01,
-             radius: float = 0.5, attempts: int = 3, shortcuts=(), straight: bool = True) -> PlanResult:
+             radius: float = 0.5, attempts: int = 3, shortcuts=(), straight: bool = True,
+             seed: int = 0) -> PlanResult:
     """A path of (x, y, yaw) states from ``start`` to ``goal`` inside ``bounds``
     (xmin, xmax, ymin, ymax).
 
@@ -281,7 +271,8 @@ def plan_se2(valid: Validity, start: State, goal: State,
     ``valid``) re-checks the result every ``dense_step``. ``shortcuts`` are waypoint
     lists (or callables returning one, or None) tried, densely checked, after the
     straight motion and before OMPL, which checks at most ``budget`` states.
-    ``straight=False`` skips the straight motion (the caller has tried it).
+    ``straight=False`` skips the straight motion (the caller has tried it). ``seed``
+    fixes OMPL's random numbers, with the query (:func:`query_seed`).
     """
     dense_valid = dense_valid or valid
     # OMPL's SE(2) yaw lies in [-pi, pi): a goal at pi is out of bounds and skipped.
@@ -289,7 +280,8 @@ def plan_se2(valid: Validity, start: State, goal: State,
     goal = (goal[0], goal[1], wrap_angle(goal[2]))
 
     def make_space():
-        ob = _ompl_base()
+        import ompl.base as ob
+
         space = ob.SE2StateSpace()
         rb = ob.RealVectorBounds(2)
         rb.setLow(0, bounds[0])
@@ -311,26 +303,27 @@ def plan_se2(valid: Validity, start: State, goal: State,
         return interpolate_se2(a, b, dense_step, radius)
 
     return _run(make_space, to_state, from_state, valid, dense_valid, start, goal, densify,
-                budget, attempts, shortcuts, straight)
+                budget, attempts, seed, shortcuts, straight)
 
 
 def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tuple[float, float]],
                 *, budget: int = 10000, dense_valid: Validity | None = None, step: float = 0.05,
                 dense_step: float = 0.01, attempts: int = 3, shortcuts=(),
-                reach: float | None = None) -> PlanResult:
+                reach: float | None = None, seed: int = 0) -> PlanResult:
     """A path of joint configurations from ``start`` to ``goal`` inside ``limits``.
 
     ``valid`` decides states while planning (checked every ``step`` radians of joint-space
     distance); ``dense_valid`` (default ``valid``) re-checks the result with no joint
     moving more than ``dense_step`` between checks. ``shortcuts`` as for
     :func:`plan_se2`. ``reach`` is RRT-Connect's range in joint space, rad (L2; None:
-    OMPL's default, a fifth of the extent of ``limits``).
+    OMPL's default, a fifth of the extent of ``limits``). ``seed`` as for :func:`plan_se2`.
     """
     dense_valid = dense_valid or valid
     n = len(limits)
 
     def make_space():
-        ob = _ompl_base()
+        import ompl.base as ob
+
         space = ob.RealVectorStateSpace(n)
         rb = ob.RealVectorBounds(n)
         for i, (lo, hi) in enumerate(limits):
@@ -350,4 +343,4 @@ def plan_joints(valid: Validity, start: State, goal: State, limits: Sequence[tup
         return interpolate_joints(a, b, dense_step)
 
     return _run(make_space, to_state, from_state, valid, dense_valid, tuple(start), tuple(goal), densify,
-                budget, attempts, shortcuts, reach=reach)
+                budget, attempts, seed, shortcuts, reach=reach)

@@ -69,9 +69,9 @@ then from a fixed list of restart configurations drawn once from the backend see
 ``random.Random`` seeded with a blake2b digest, never Python's salted ``hash()``), and
 the simulator gets a per-query ``random.Random`` seeded from the backend seed and the
 query's digest for anything random of its own. IK results are memoized per (robot,
-hand, base, target), so pose and path checks share them. OMPL's randomness is
-process-wide; see :mod:`skelcsp.backends._motion` for what that implies and what is
-done about it.
+hand, base, target), so pose and path checks share them. Each OMPL solve is seeded from
+the backend seed and its query (:mod:`skelcsp.backends._motion`), so a path verdict does
+not depend on what was planned before it.
 
 The simulator's optional capabilities (:class:`~skelcsp.backends.simulator.Simulator`)
 are read from its class: single-descent IK lets the restarts run here and straight hand
@@ -175,7 +175,6 @@ class GeometricBackend:
         self._staging = Staging(self.sim, scene, robots)
         self._ik = ArmIK(self._staging, robots, self.seed, self.options.ik_restarts)
         self._robot_prefixes = tuple(f"{r}/" for r in scene.robots)
-        planning.seed_process(self.seed)
         # The tucked end effector relative to the base, per hand: where a held object
         # rides during base moves.
         self._tuck_rel: dict[tuple[str, str], Pose] = {}
@@ -808,7 +807,8 @@ class GeometricBackend:
             result = planning.plan_se2(plan_valid, s, g, bounds, budget=opt.path_budget,
                                        dense_valid=dense_valid, step=opt.base_step,
                                        dense_step=opt.base_dense_step, radius=radius,
-                                       attempts=opt.path_attempts, shortcuts=shortcuts, straight=False)
+                                       attempts=opt.path_attempts, shortcuts=shortcuts, straight=False,
+                                       seed=self.seed)
         if not result.found:
             return Verdict.fail(f"base path: {result.reason}")
         # The dense re-check steps at most base_dense_step in translation and that much
@@ -982,7 +982,7 @@ class GeometricBackend:
                                       budget=opt.path_budget * (1 if bound is None else CARRY_BUDGET_FACTOR),
                                       dense_valid=dense_valid, step=opt.joint_step,
                                       dense_step=opt.joint_dense_step, attempts=opt.path_attempts,
-                                      shortcuts=shortcuts, reach=opt.joint_range)
+                                      shortcuts=shortcuts, reach=opt.joint_range, seed=self.seed)
         if not result.found:
             return Verdict.fail(result.reason)
         return Verdict.ok(path=result.path, resolution=resolution)

@@ -122,6 +122,23 @@ def test_ompl_finds_the_gap_and_every_state_of_the_result_is_valid():
         assert all(_slot(s) for s in planning.interpolate_joints(a, b, 0.005))
 
 
+def test_a_plan_depends_on_its_seed_and_query_not_on_the_plans_before_it():
+    def slot():
+        r = planning.plan_joints(_slot, (-1.0, 0.0), (1.0, 0.0), LIMITS, budget=20000, seed=3)
+        assert r.found and not r.direct
+        return r.checked, r.path
+
+    first = slot()
+    # Other queries and seeds draw from OMPL's process-wide stream in between.
+    others = {planning.plan_joints(_slot, (-1.5, y), (1.5, -y), LIMITS, budget=20000, seed=s).checked
+              for s in (0, 1, 2) for y in (0.1, 0.3)}
+    assert slot() == first and slot() == first
+    # The seed is used: across seeds the same query draws other states.
+    counts = {planning.plan_joints(_slot, (-1.0, 0.0), (1.0, 0.0), LIMITS, budget=20000, seed=s).checked
+              for s in range(6)}
+    assert len(counts) > 1 and len(others) > 1
+
+
 def test_the_range_bounds_every_edge_rrt_connect_grows(monkeypatch):
     raw = []
     keep = planning.shorten
