@@ -365,8 +365,7 @@ def _cause(pair: dict, compiled, q: Query, got: dict, seed: int) -> str:
 
     * ``history``: a fresh backend (nothing asked before) answers differently from the
       one that answered in sequence: the verdict depended on earlier queries, which the
-      determinism rule forbids (for path hooks it may also be OMPL's process-wide random
-      stream, see ``backends/_motion.py``);
+      determinism rule forbids;
     * ``IK reach``: one side found no IK solution at all;
     * ``IK branch``: each side is asked again with the other's IK solutions (the memo
       entries its own call left), and on each configuration the two engines agree: the

@@ -13,7 +13,7 @@ Every job gets exactly one result: bad input, a crash or a hang make a result of
 Engines: ``local`` (worker processes on this machine) and ``ray`` (Ray actors, on a
 local Ray or a cluster: ``pip install 'skelcsp[ray]'``). Workers keep what they loaded
 across jobs (see :mod:`skelcsp.batch.worker`); ``isolate=True`` gives each job a fresh
-process instead, for results that must not depend on the jobs before them.
+process instead, for jobs that must not share a warm cache (timings of their own).
 """
 
 from __future__ import annotations

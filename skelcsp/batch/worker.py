@@ -12,12 +12,12 @@ IK answers under that seed, so another seed needs another backend. For one seed 
 backend answers every query as a new one would: the backend contract makes a verdict a
 function of the query, the seed and the scene, not of what was asked before.
 
-One thing a process cannot renew: OMPL seeds its random generator once per process
-(see ``skelcsp.backends._motion``), so the planner seeds a motion query gets in a warm
-worker depend on the plans made before it. Straight motions and waypoint shortcuts need
-no random numbers, and a feasible query is found whatever seeds its planner gets, so
-verdicts rarely depend on this; when a result must be the one a fresh ``skelcsp check``
-gives, run with ``isolate=True`` (one process per job).
+OMPL's random stream is process-wide, but each motion plan reseeds it from the backend
+seed and the query (see ``skelcsp.backends._motion``), so a warm worker's results are
+the ones a fresh ``skelcsp check`` gives; only the times differ. ``isolate=True`` (one
+process per job) is for jobs that must not share anything, not even a warm cache: each
+then pays its own loading, IK and collision work, as ``skelcsp bench`` needs for its
+seconds.
 """
 
 from __future__ import annotations

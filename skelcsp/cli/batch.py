@@ -32,7 +32,8 @@ def register(sub) -> None:
     p.add_argument("--address", metavar="ADDR", help="with --engine ray: the cluster's address (default: start a local Ray)")
     p.add_argument("--resume", action="store_true", help="skip the jobs whose ids RESULTS has already")
     p.add_argument("--isolate", action="store_true",
-                   help="a fresh process per job (slower: results then never depend on earlier jobs)")
+                   help="a fresh process per job (slower; each job then pays its own loading, IK and "
+                        "collision work, as timings of its own need)")
     p.add_argument("--grace", type=float, default=GRACE, metavar="S",
                    help=f"seconds past a job's timeout before its worker is stopped (default {GRACE:g})")
     p.set_defaults(run=_batch)

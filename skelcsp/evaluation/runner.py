@@ -2,10 +2,10 @@
 
 Every run is a batch job: the cell's generated scene written as YAML, its skeleton, the
 configuration's options and the seed. The bench asks the engine for one process per job
-(``isolate``): OMPL seeds its generator once per process (see ``skelcsp.backends._motion``),
-so only a fresh process makes a run's paths depend on its seed alone, as the figures
-need. The engine also stops a run stuck inside a C++ planner at its deadline without
-taking the bench down. The seed drives the scene's obstacles, the backend's IK restarts
+(``isolate``): a warm worker keeps a backend's IK memo across jobs on the same scene and
+seed, so a configuration run after another would find its IK already solved and its
+seconds would not be its own. The engine also stops a run stuck inside a C++ planner at
+its deadline without taking the bench down. The seed drives the scene's obstacles, the backend's IK restarts
 and planner, and random variable ordering.
 """
 
