@@ -84,21 +84,6 @@ def query_seed(seed: int, start: State, goal: State, attempt: int) -> int:
     return stable_seed("ompl", seed, start, goal, attempt) % (2**31 - 1) + 1
 
 
-def _reseed(ompl_seed: int) -> None:
-    """Restart OMPL's process-wide seed generator at ``ompl_seed``.
-
-    After the first seed was drawn OMPL logs an error here and reseeds anyway (see the
-    module docstring); the log is silenced so that it does not reach the user."""
-    import ompl.util as ou
-
-    level = ou.getLogLevel()
-    ou.setLogLevel(ou.LOG_NONE)
-    try:
-        ou.RNG.setSeed(ompl_seed)
-    finally:
-        ou.setLogLevel(level)
-
-
 def interpolate_se2(a: State, b: State, step: float, radius: float) -> list[State]:
     """States from ``a`` to ``b`` (both included), consecutive ones at most ``step``
     apart in translation and in ``radius`` times the (shortest) yaw change."""
@@ -151,8 +136,11 @@ def _plan(space, to_state, from_state, valid: Validity, start: State, goal: Stat
     import ompl.geometric as og
     import ompl.util as ou
 
-    # Before the planner exists: its sampler and trees draw their seeds as they are made.
-    _reseed(ompl_seed)
+    # Reseeded before the planner exists: its sampler and trees draw their seeds as they
+    # are made. After the first seed was drawn OMPL logs an error here and reseeds anyway
+    # (see the module docstring), so its log is off for that call.
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(ompl_seed)
     ou.setLogLevel(ou.LOG_WARN)
     checked = 0
 

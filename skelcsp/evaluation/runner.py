@@ -5,8 +5,8 @@ configuration's options and the seed. The bench asks the engine for one process 
 (``isolate``): a warm worker keeps a backend's IK memo across jobs on the same scene and
 seed, so a configuration run after another would find its IK already solved and its
 seconds would not be its own. The engine also stops a run stuck inside a C++ planner at
-its deadline without taking the bench down. The seed drives the scene's obstacles, the backend's IK restarts
-and planner, and random variable ordering.
+its deadline without taking the bench down. The seed drives the scene's obstacles, the
+backend's IK restarts and planner, and random variable ordering.
 """
 
 from __future__ import annotations
