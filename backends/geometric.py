@@ -961,7 +961,10 @@ class GeometricBackend:
         if not isinstance(start, str) and not isinstance(goal, str):
             shortcuts.insert(0, lambda: self._ik.cartesian(robot, hand, base, start, goal, configs))
         elif bound is None:
-            shortcuts += self._from_above(robot, hand, base, configs, start, goal)
+            # Arriving from above first: of the free transfers to and from the travel
+            # configuration in the bench grid and the shipped examples, it is what most
+            # often holds, and the joint-space detours cost more in total before it.
+            shortcuts[:0] = self._from_above(robot, hand, base, configs, start, goal)
         if bound is not None:
             # To and from the carry configuration: the straight joint motion, turned
             # back upright by IK where it tilts the object, from either end.
@@ -971,11 +974,14 @@ class GeometricBackend:
                 line = self._ik.upright_line(robot, hand, base, configs[::-1], up, bound)
                 return None if line is None else line[::-1]
 
-            # Along a route that holds it upright by construction first (straight, then
-            # up, across and down), then the straight joint motion turned back upright.
+            # The straight joint motion turned back upright first, then a route that holds
+            # it upright by construction (straight, then up, across and down), then the
+            # upright line built from the goal end. Over the carrying transfers of the
+            # bench grid and the shipped examples the upright line holds most often and
+            # the route costs more when it fails (docs/backends.md).
             routes = [lambda rise=rise: self._ik.carried_route(robot, hand, base, configs, up, rise)
                       for rise in (None, 0.1)]
-            shortcuts[:0] = [*routes, lambda: self._ik.upright_line(robot, hand, base, configs, up, bound),
+            shortcuts[:0] = [lambda: self._ik.upright_line(robot, hand, base, configs, up, bound), *routes,
                              backwards]
         result = planning.plan_joints(plan_valid, configs[0], configs[1],
                                       self.sim.arm_limits(robot, hand),
