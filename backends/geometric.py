@@ -963,7 +963,7 @@ class GeometricBackend:
         elif bound is None:
             # Arriving from above first: of the free transfers to and from the travel
             # configuration in the bench grid and the shipped examples, it is what most
-            # often holds, and the joint-space detours cost more in total before it.
+            # often holds, and the IK seeds and detours cost more in total before it.
             shortcuts[:0] = self._from_above(robot, hand, base, configs, start, goal)
         if bound is not None:
             # To and from the carry configuration: the straight joint motion, turned
