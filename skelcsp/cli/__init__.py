@@ -10,6 +10,7 @@ their heavy dependencies lazily, so ``skelcsp --help`` starts fast.
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import gc
 import importlib
@@ -82,7 +83,29 @@ def main(argv: list[str] | None = None) -> int:
 def run() -> None:
     """The ``skelcsp`` program (the console script, ``python -m skelcsp``): the command of
     the process's arguments, then exit with its code."""
-    sys.exit(_command(None, ends_process=True))
+    _exit(_command(None, ends_process=True))
+
+
+def _exit(code: int) -> None:
+    """End the process with ``code``: the atexit handlers run and the output is flushed,
+    as at any exit, but the interpreter's teardown is skipped when nothing needs it.
+
+    The teardown frees every object of every imported module one at a time (numpy,
+    pydantic's validators, the command's modules): some 20 ms of the built-in example's
+    half second, for memory the system takes back with the process anyway. Another
+    thread would be joined by a normal exit, so with one running the exit is normal.
+    """
+    if threading.active_count() > 1:
+        sys.exit(code)
+    # The interpreter's own first exit step (atexit has no public name for it): logging's
+    # flush, multiprocessing's joining of children, whatever a library registered.
+    atexit._run_exitfuncs()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except OSError:   # a closed pipe: the interpreter's exit tells it as it always has
+        sys.exit(code)
+    os._exit(code)
 
 
 def _command(argv: list[str] | None, ends_process: bool) -> int:
