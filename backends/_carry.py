@@ -40,8 +40,8 @@ CARRY_TURNS = 8
 #: How far out of its base's footprint a carry configuration may reach and be taken at
 #: once, m; beyond it the search goes on for the one reaching out least. Measured against
 #: 5 cm over the bench grid's 36 P1/P2 checks and 9 shipped examples (docs/backends.md):
-#: the first places' candidates reach 8-15 cm out, and taking them makes more transfers
-#: direct (OMPL's carrying states 80,000 instead of 99,000, 0.90x of the seconds).
+#: the first places' candidates mostly reach 8-20 cm out, and from them OMPL is left
+#: shorter plans (80,000 states checked instead of 99,000; 0.90x of the seconds).
 CARRY_REACH_OUT = 0.15
 # Bumped whenever the choice is made differently: old cache entries are then ignored.
 _CARRY_VERSION = 1
