@@ -974,15 +974,15 @@ class GeometricBackend:
                 line = self._ik.upright_line(robot, hand, base, configs[::-1], up, bound)
                 return None if line is None else line[::-1]
 
-            # The straight joint motion turned back upright first, then a route that holds
-            # it upright by construction (straight, then up, across and down), then the
-            # upright line built from the goal end. Over the carrying transfers of the
-            # bench grid and the shipped examples the upright line holds most often and
-            # the route costs more when it fails (docs/backends.md).
+            # The straight joint motion turned back upright, from the start end, then from
+            # the goal end; then routes that hold it upright by construction (10 cm up,
+            # across and down; straight). Over the carrying transfers of the bench grid and
+            # the shipped examples the two lines hold most often, and a route, which costs
+            # more when it fails, is the only one to hold in one (docs/backends.md).
             routes = [lambda rise=rise: self._ik.carried_route(robot, hand, base, configs, up, rise)
-                      for rise in (None, 0.1)]
-            shortcuts[:0] = [lambda: self._ik.upright_line(robot, hand, base, configs, up, bound), *routes,
-                             backwards]
+                      for rise in (0.1, None)]
+            shortcuts[:0] = [lambda: self._ik.upright_line(robot, hand, base, configs, up, bound), backwards,
+                             *routes]
         result = planning.plan_joints(plan_valid, configs[0], configs[1],
                                       self.sim.arm_limits(robot, hand),
                                       budget=opt.path_budget * (1 if bound is None else CARRY_BUDGET_FACTOR),
