@@ -83,6 +83,13 @@ def main(argv: list[str] | None = None) -> int:
 def run() -> None:
     """The ``skelcsp`` program (the console script, ``python -m skelcsp``): the command of
     the process's arguments, then exit with its code."""
+    # One BLAS thread unless the user chose otherwise; set before anything imports numpy.
+    # OpenBLAS starts a worker thread per core at import, and they spin waiting for work
+    # (some 0.1 s of CPU per process) though skelcsp's matrices (6x6 IK steps) never use
+    # them; with two processes at once on two cores they slow each other down
+    # (docs/evaluation.md). The batch engine's workers are set the same way.
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     _exit(_command(None, ends_process=True))
 
 
