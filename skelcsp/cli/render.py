@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import sys
 
-from skelcsp.cli._common import add_inputs, add_timeout, file_name
+from skelcsp.cli._common import add_inputs, add_solver, add_timeout, file_name, solver_options
 from skelcsp.pictures.render import (RenderInfo, check_size, file_safe, load_result, render_animation,
                                      render_domain, render_frames, render_result, render_scene, result_poses,
                                      skeleton_variable)
@@ -40,6 +40,7 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the check and of the IK the arms are "
                    "drawn with: the one the result was checked with (default: 0)")
     add_timeout(p)
+    add_solver(p)
     p.set_defaults(run=_run)
 
 
@@ -64,13 +65,12 @@ def _parse_camera(text: str | None):
 
 
 def _solve(compiled, args) -> dict:
-    from skelcsp.compiler import check, options_from
+    from skelcsp.compiler import check, trajectory_document
     from skelcsp.plugins import open_backend
 
-    from skelcsp.compiler import trajectory_document
-
+    # The solver of `skelcsp check` with the same switches, so the picture shows its answer.
     with open_backend("pybullet", compiled.scene, compiled.model.robots, seed=args.seed) as backend:
-        result = check(compiled, backend, options_from("paper", seed=args.seed, timeout=args.timeout))
+        result = check(compiled, backend, solver_options(args))
     data = result.to_dict(domains=True)
     if result.status == "feasible":
         data["trajectories"] = trajectory_document(compiled.scene, result.trajectories, backend="pybullet",

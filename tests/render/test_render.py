@@ -183,6 +183,26 @@ def test_cli_re_renders_a_saved_result(solved, tmp_path):
     assert read_png(tmp_path / "r.png").shape == (240, 320, 3)
 
 
+def test_render_solves_with_the_solver_check_runs(monkeypatch, tmp_path):
+    """A solution `render` solves for itself comes from `check`'s solver, switches and all,
+    so the picture shows the answer `check` gives."""
+    import skelcsp.compiler
+
+    asked, real = [], skelcsp.compiler.check
+
+    def spy(compiled, backend, options, **kwargs):
+        asked.append(options)
+        return real(compiled, backend, options, **kwargs)
+
+    monkeypatch.setattr(skelcsp.compiler, "check", spy)
+    skeleton = str(EXAMPLES / "table2.yaml")
+    assert main(["render", skeleton, "--out", str(tmp_path / "a.png"), "--size", "160x120"]) == 0
+    assert main(["render", skeleton, "--out", str(tmp_path / "b.png"), "--size", "160x120",
+                 "--preset", "lagriffoul", "--seed", "3", "--no-preprocessing"]) == 0
+    assert asked == [options_from("skelcsp", seed=0, timeout=None),
+                     options_from("lagriffoul", seed=3, timeout=None, preprocessing=False)]
+
+
 def test_domain_view_numbers_candidates_like_the_result(solved, tmp_path):
     compiled, result = solved
     info = render_domain(compiled, result, "Breach", tmp_path / "d.png")
