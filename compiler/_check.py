@@ -32,7 +32,7 @@ class Progress:
 
 
 def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOptions(), *,
-          progress: Callable[[Progress], None] | None = None) -> Result:
+          progress: Callable[[Progress], None] | None = None, trajectories: bool = True) -> Result:
     """Solve a compiled skeleton on a backend instance (or a shared
     :class:`~skelcsp.compiler.VerdictMemo` over one). ``progress``, if given, is called
     with a :class:`Progress` before every question the search asks the backend; it must
@@ -41,7 +41,9 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     A feasible result keeps what proved it: the trajectories of its path constraints
     (:attr:`Result.trajectories`) and, in each hand-pose binding, the arm configuration
     the IK chose (``bindings[var]["configuration"]``), both read from the verdicts the
-    search was given.
+    search was given. ``trajectories=False`` leaves :attr:`Result.trajectories` empty: a
+    caller that will not read them saves building them (forward kinematics at every
+    waypoint of a carrying motion, some 15 ms on the built-in example).
 
     Within a :func:`skelcsp.schemas.deadline.limit` (a command's ``--timeout``) the search
     gets at most what is left of it."""
@@ -56,7 +58,7 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
     if not compiled.model.variables:
         # python-constraint returns None for a Problem without variables, never asking
         # the solver: such a skeleton holds if each of its constraints does.
-        return _without_variables(compiled, memo, backend)
+        return _without_variables(compiled, memo, backend, trajectories)
     solver = problem.getSolver()
     start = time.perf_counter()
     if progress is not None:
@@ -79,7 +81,8 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
         for var, configuration in hand_configurations(compiled, solution, memo).items():
             result.bindings[var]["configuration"] = configuration
         result.trajectories, result.notes = build_trajectories(
-            compiled, solution, memo, backend.backend if isinstance(backend, VerdictMemo) else backend)
+            compiled, solution, memo, backend.backend if isinstance(backend, VerdictMemo) else backend,
+            notes_only=not trajectories)
         return result
     if report.status == "timeout":
         result = Result("timeout", {}, list(report.order), stats, _timeout_reason(options.timeout, seconds), [])
@@ -132,7 +135,7 @@ def _nothing_sampled(model, empty: list) -> Result:
     return result
 
 
-def _without_variables(compiled: CompiledProblem, memo, backend) -> Result:
+def _without_variables(compiled: CompiledProblem, memo, backend, trajectories: bool) -> Result:
     """Each constraint checked once on the initial poses."""
     model = compiled.model
     start = time.perf_counter()
@@ -145,5 +148,6 @@ def _without_variables(compiled: CompiledProblem, memo, backend) -> Result:
                           [f"{spec.predicate}: {verdict.reason}"])
     result = Result("feasible", {}, [], _stats(memo, model, time.perf_counter() - start, None))
     result.trajectories, result.notes = build_trajectories(
-        compiled, {}, memo, backend.backend if isinstance(backend, VerdictMemo) else backend)
+        compiled, {}, memo, backend.backend if isinstance(backend, VerdictMemo) else backend,
+        notes_only=not trajectories)
     return result

@@ -217,12 +217,13 @@ def _held_poses(backend, scene: Scene, robots, world: World, robot: str, base: P
     return out
 
 
-def build_trajectories(compiled, solution: dict, memo, backend, *,
-                       step: float = WAYPOINT_STEP) -> tuple[list[Trajectory], list[str]]:
+def build_trajectories(compiled, solution: dict, memo, backend, *, step: float = WAYPOINT_STEP,
+                       notes_only: bool = False) -> tuple[list[Trajectory], list[str]]:
     """The trajectories of a solution's path constraints in skeleton order, from the
     verdicts ``memo`` holds (nothing is asked of the backend but forward kinematics,
     ``hand_pose_at``, for held objects, when it offers it); and notes on the path
-    constraints that have none (a backend that returns no paths)."""
+    constraints that have none (a backend that returns no paths). ``notes_only``: the
+    notes alone, no trajectory built."""
     model = compiled.model
     catalogue = compiled.domain.catalogue.predicates
     # Looked up on the class: a backend answering every hook through __getattr__ offers
@@ -237,6 +238,8 @@ def build_trajectories(compiled, solution: dict, memo, backend, *,
         verdict = constraint.known(solution)
         if verdict is None or not verdict.holds or not verdict.path:
             notes.append(f"{spec.label}: the backend kept no path")
+            continue
+        if notes_only:
             continue
         types = catalogue[spec.predicate].args
         args = constraint.arguments(solution)

@@ -47,6 +47,16 @@ def test_arm_motions_end_at_the_configurations_the_hand_poses_were_checked_with(
     assert goals >= 4
 
 
+def test_a_check_that_skips_the_trajectories_gives_the_same_answer(solved):
+    compiled, result, _ = solved
+    with open_backend("pybullet", compiled.scene, compiled.model.robots, seed=0) as backend:
+        bare = check(compiled, backend, options_from("paper"), trajectories=False)
+    assert result.trajectories and bare.trajectories == []
+    assert (bare.status, bare.bindings, bare.notes) == (result.status, result.bindings, result.notes)
+    assert {k: v for k, v in bare.stats.items() if "seconds" not in k} == \
+        {k: v for k, v in result.stats.items() if "seconds" not in k}
+
+
 def test_the_carried_object_is_posed_at_every_waypoint(solved):
     _, result, _ = solved
     lowering = next(t for t in result.trajectories if "Hlow, Hplace" in t.constraint)

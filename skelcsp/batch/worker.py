@@ -115,7 +115,7 @@ def check_job(job: Job, worker: "Worker") -> dict:
     backend = worker.backend(job, compiled)
     setup = time.perf_counter() - start
     try:
-        result = check(compiled, backend, options_from(job.preset, **job.solver_overrides()))
+        result = check(compiled, backend, options_from(job.preset, **job.solver_overrides()), trajectories=False)
     except BaseException:
         worker.drop_backend(job)   # a backend that failed mid-search is not trusted again
         raise

@@ -69,7 +69,8 @@ def _check(args) -> int:
     with stdout_to_stderr(args.json):
         with open_backend(args.backend, compiled.scene, compiled.model.robots, seed=args.seed,
                           **extra) as backend, progress_line(args.quiet) as progress:
-            result = check(compiled, backend, options, progress=progress)
+            result = check(compiled, backend, options, progress=progress,
+                           trajectories=bool(args.png or args.trajectories))
         if args.png:
             from skelcsp.pictures.render import render_result
 
@@ -126,7 +127,7 @@ def _verify(args) -> int:
                                                            seed=args.seed, **extra))
                     for name in dict.fromkeys((args.backend, args.against))}
         with progress_line(args.quiet) as progress:
-            result = check(compiled, backends[args.backend], options, progress=progress)
+            result = check(compiled, backends[args.backend], options, progress=progress, trajectories=False)
         checked, disagreements = (verify(compiled, result.solution, backends)
                                   if result.status == "feasible" else (0, []))
     out = {"status": result.status, "solved_on": args.backend, "checked_on": args.against,
