@@ -17,7 +17,7 @@ from concurrent.futures import as_completed
 from typing import Callable, Iterator
 
 from skelcsp.batch.jobs import Job
-from skelcsp.batch.worker import Worker, deadline, error_result, overdue_result, prepare_process
+from skelcsp.batch.worker import Worker, deadline, error_result, one_blas_thread, overdue_result, prepare_process
 
 __all__ = ["run_local"]
 
@@ -53,22 +53,24 @@ def run_local(jobs: list[Job], workers: int, *, isolate: bool = False, grace: fl
     ``isolate`` each job gets a fresh process. Stops every worker on leaving, however."""
     import pebble
 
-    pool = pebble.ProcessPool(max_workers=workers, max_tasks=1 if isolate else 0, initializer=_start,
-                              initargs=(task,), context=multiprocessing.get_context("spawn"))
-    host = socket.gethostname()
-    try:
-        futures = {pool.schedule(_run, (job,), timeout=deadline(job, grace)): job for job in jobs}
-        for fut in as_completed(futures):
-            job = futures.pop(fut)
-            try:
-                yield fut.result()
-            except FutureTimeout:
-                yield overdue_result(job, grace, host)
-            except pebble.ProcessExpired as exc:
-                yield error_result(job.id, f"{_died(exc.exitcode)} while running this job; it was replaced",
-                                   "worker-died", f"{host}:{exc.pid}")
-            except Exception as exc:   # the result could not come back (it would not pickle)
-                yield error_result(job.id, f"{type(exc).__name__}: {exc}", "exception", host)
-    finally:
-        pool.stop()
-        pool.join()
+    # The environment the spawned workers start with decides their BLAS threads.
+    with one_blas_thread():
+        pool = pebble.ProcessPool(max_workers=workers, max_tasks=1 if isolate else 0, initializer=_start,
+                                  initargs=(task,), context=multiprocessing.get_context("spawn"))
+        host = socket.gethostname()
+        try:
+            futures = {pool.schedule(_run, (job,), timeout=deadline(job, grace)): job for job in jobs}
+            for fut in as_completed(futures):
+                job = futures.pop(fut)
+                try:
+                    yield fut.result()
+                except FutureTimeout:
+                    yield overdue_result(job, grace, host)
+                except pebble.ProcessExpired as exc:
+                    yield error_result(job.id, f"{_died(exc.exitcode)} while running this job; it was replaced",
+                                       "worker-died", f"{host}:{exc.pid}")
+                except Exception as exc:   # the result could not come back (it would not pickle)
+                    yield error_result(job.id, f"{type(exc).__name__}: {exc}", "exception", host)
+        finally:
+            pool.stop()
+            pool.join()

@@ -14,7 +14,8 @@ from collections import deque
 from typing import Callable, Iterator
 
 from skelcsp.batch.jobs import Job
-from skelcsp.batch.worker import Worker, deadline, error_result, overdue_result, prepare_process
+from skelcsp.batch.worker import (Worker, deadline, error_result, one_blas_thread, overdue_result,
+                                  prepare_process)
 
 __all__ = ["run_ray"]
 
@@ -45,8 +46,11 @@ def run_ray(jobs: list[Job], workers: int | None, *, address: str | None = None,
 
     started_here = not ray.is_initialized()
     if started_here:
-        ray.init(address=address, num_cpus=workers if address is None else None, include_dashboard=False,
-                 log_to_driver=False, logging_level=logging.WARNING)
+        # A local Ray's workers start with the environment of its raylet, which starts
+        # with ours: one BLAS thread each (one_blas_thread). A cluster's are its own.
+        with one_blas_thread():
+            ray.init(address=address, num_cpus=workers if address is None else None, include_dashboard=False,
+                     log_to_driver=False, logging_level=logging.WARNING)
     # No more actors than CPUs: an actor that cannot be placed would hold its job past the
     # deadline without ever starting it.
     cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))

@@ -22,9 +22,11 @@ seconds.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import socket
+import threading
 import time
 import traceback
 from collections import OrderedDict
@@ -33,7 +35,7 @@ from typing import Callable
 from skelcsp.batch.jobs import Job
 
 __all__ = ["Worker", "check_job", "error_result", "overdue_result", "deadline", "worker_name", "input_message",
-           "prepare_process"]
+           "prepare_process", "one_blas_thread", "BLAS_THREAD_VARIABLES"]
 
 #: Backends a worker keeps open (a simulator world each); the least recently used is closed.
 MAX_BACKENDS = 4
@@ -199,11 +201,49 @@ class Worker:
             backend.close()
 
 
+#: What the BLAS numpy links reads, once, when numpy is imported: how many threads to
+#: start (OpenBLAS in numpy's wheels, also OpenBLAS built with OpenMP, MKL). A worker
+#: wants one: the engine runs one worker per core, and OpenBLAS's idle threads, one per
+#: further core, spin for some 0.1 s of CPU after the import, taking it from the other
+#: workers, though a check's matrices (6x6 IK steps) never use them.
+BLAS_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+# Blocks of one_blas_thread running in this process, and the variables they set.
+_blas_lock = threading.Lock()
+_blas_blocks = 0
+_blas_set: list[str] = []
+
+
+@contextlib.contextmanager
+def one_blas_thread():
+    """:data:`BLAS_THREAD_VARIABLES` at 1 while the block runs, unless any of them is set
+    (a user's choice of threads is theirs); afterwards as they were. For an engine while
+    it starts worker processes: a spawned worker imports numpy (unpickling its task
+    imports skelcsp) before any code of its own runs, so the environment it starts with
+    is what decides its BLAS threads. Blocks may overlap (two runs at once): the
+    variables go when the last one ends, and only those still at 1."""
+    global _blas_blocks
+    with _blas_lock:
+        if _blas_blocks == 0 and not any(var in os.environ for var in BLAS_THREAD_VARIABLES):
+            os.environ.update(dict.fromkeys(BLAS_THREAD_VARIABLES, "1"))
+            _blas_set[:] = BLAS_THREAD_VARIABLES
+        _blas_blocks += 1
+    try:
+        yield
+    finally:
+        with _blas_lock:
+            _blas_blocks -= 1
+            if _blas_blocks == 0:
+                for var in _blas_set:
+                    if os.environ.get(var) == "1":
+                        del os.environ[var]
+                _blas_set.clear()
+
+
 def prepare_process() -> None:
-    """Make this process a quiet worker: one BLAS thread (the engine runs one worker per
-    core), C-level prints to stderr (PyBullet and OMPL write to fd 1, which may carry the
-    results), and Ctrl-C left to the engine, which stops its workers itself."""
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ[var] = "1"
+    """Make this process a quiet worker: C-level prints to stderr (PyBullet and OMPL write
+    to fd 1, which may carry the results), and Ctrl-C left to the engine, which stops its
+    workers itself. Its BLAS threads were decided by the environment it started with
+    (:data:`BLAS_THREAD_VARIABLES`): one, unless the user set them."""
     os.dup2(2, 1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -83,13 +83,15 @@ def main(argv: list[str] | None = None) -> int:
 def run() -> None:
     """The ``skelcsp`` program (the console script, ``python -m skelcsp``): the command of
     the process's arguments, then exit with its code."""
-    # One BLAS thread unless the user chose otherwise; set before anything imports numpy.
-    # OpenBLAS starts a worker thread per core at import, and they spin waiting for work
-    # (some 0.1 s of CPU per process) though skelcsp's matrices (6x6 IK steps) never use
-    # them; with two processes at once on two cores they slow each other down
-    # (docs/evaluation.md). The batch engine's workers are set the same way.
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
+    # One BLAS thread unless the user set any of the variables; before numpy is imported.
+    # OpenBLAS starts a thread per further core at import, and they spin for some 0.1 s
+    # of CPU waiting for work that skelcsp's matrices (6x6 IK steps) never give them;
+    # with two processes at once on two cores they slow each other down
+    # (docs/evaluation.md). Spelled out, not imported from
+    # skelcsp.batch.worker.BLAS_THREAD_VARIABLES: importing that imports numpy.
+    blas = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+    if not any(var in os.environ for var in blas):
+        os.environ.update(dict.fromkeys(blas, "1"))
     _exit(_command(None, ends_process=True))
 
 

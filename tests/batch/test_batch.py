@@ -183,6 +183,19 @@ def test_crashes_kills_hangs_and_bugs_cost_one_job_each(files):
     assert [by[f"slow{i}"]["status"] for i in range(3)] + [by["c"]["status"]] == ["feasible"] * 3 + ["infeasible"]
 
 
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task") or (os.cpu_count() or 1) < 2,
+                    reason="counts threads in /proc; OpenBLAS starts none on one core")
+def test_workers_start_with_one_blas_thread(files, monkeypatch):
+    # numpy's OpenBLAS would start a thread per further core; a worker runs with none.
+    from skelcsp.batch.worker import BLAS_THREAD_VARIABLES
+
+    for var in BLAS_THREAD_VARIABLES:
+        monkeypatch.delenv(var, raising=False)
+    [result] = batch.run([{"id": "threads", "skeleton": "x", "scene": "x"}], workers=1, task=_task(), base=files)
+    assert result["stats"]["native"] == result["stats"]["python"]
+    assert all(var not in os.environ for var in BLAS_THREAD_VARIABLES)   # as it was, after the run
+
+
 def test_isolate_gives_each_job_its_own_process(files):
     jobs = [{"id": f"slow{i}", "skeleton": "x", "scene": "x"} for i in range(2)]
     workers = {r["worker"] for r in batch.run(jobs, workers=1, isolate=True, task=_task(), base=files)}

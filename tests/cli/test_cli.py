@@ -136,6 +136,14 @@ def test_check_imports_neither_rendering_nor_the_bench():
     assert full.returncode == 0 and "bench" in full.stdout and "render" in full.stdout
 
 
+def test_the_program_imports_numpy_only_after_choosing_its_blas_threads():
+    # run() sets the BLAS thread variables before any command module imports numpy; a
+    # numpy import at the top of skelcsp.cli would start OpenBLAS's threads first.
+    script = "import sys, skelcsp.cli; print('numpy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
+
+
 def test_main_leaves_the_collector_as_it_found_it(capsys):
     import gc
 
