@@ -12,7 +12,7 @@ from skelcsp.compiler._memo import VerdictMemo
 from skelcsp.compiler._problem import CompiledProblem
 from skelcsp.compiler._result import Result, describe_bindings, describe_domains, describe_empty, describe_failure
 from skelcsp.compiler._solver import SolverOptions
-from skelcsp.compiler._trajectory import build_trajectories, hand_configurations
+from skelcsp.compiler._trajectory import build_trajectories, hand_configurations, path_notes
 from skelcsp.schemas import deadline
 
 __all__ = ["check", "Progress"]
@@ -80,9 +80,7 @@ def check(compiled: CompiledProblem, backend, options: SolverOptions = SolverOpt
         # What proved the verdict, read back from the memo: nothing is planned again.
         for var, configuration in hand_configurations(compiled, solution, memo).items():
             result.bindings[var]["configuration"] = configuration
-        result.trajectories, result.notes = build_trajectories(
-            compiled, solution, memo, backend.backend if isinstance(backend, VerdictMemo) else backend,
-            notes_only=not trajectories)
+        _keep_trajectories(result, compiled, solution, memo, backend, trajectories)
         return result
     if report.status == "timeout":
         result = Result("timeout", {}, list(report.order), stats, _timeout_reason(options.timeout, seconds), [])
@@ -147,7 +145,15 @@ def _without_variables(compiled: CompiledProblem, memo, backend, trajectories: b
             return Result("infeasible", {}, [], stats, f"{constraint.name} fails on the initial poses",
                           [f"{spec.predicate}: {verdict.reason}"])
     result = Result("feasible", {}, [], _stats(memo, model, time.perf_counter() - start, None))
-    result.trajectories, result.notes = build_trajectories(
-        compiled, {}, memo, backend.backend if isinstance(backend, VerdictMemo) else backend,
-        notes_only=not trajectories)
+    _keep_trajectories(result, compiled, {}, memo, backend, trajectories)
     return result
+
+
+def _keep_trajectories(result: Result, compiled: CompiledProblem, solution: dict, memo, backend,
+                       trajectories: bool) -> None:
+    """A feasible result's trajectories (when asked for) and notes, from the verdicts."""
+    if not trajectories:
+        result.notes = path_notes(compiled, solution, memo)
+        return
+    result.trajectories, result.notes = build_trajectories(
+        compiled, solution, memo, backend.backend if isinstance(backend, VerdictMemo) else backend)

@@ -31,7 +31,8 @@ class Result:
     #: search asked failed with it; ``reason`` says which and why) or ``kept``.
     domains: dict = field(default_factory=dict, repr=False)
     #: Feasible: the motion of every path constraint, in skeleton order
-    #: (:class:`~skelcsp.compiler.Trajectory`; docs/trajectories.md).
+    #: (:class:`~skelcsp.compiler.Trajectory`; docs/trajectories.md); empty when the
+    #: check was asked not to build them (``check(..., trajectories=False)``).
     trajectories: list = field(default_factory=list, repr=False)
     #: What the result could not keep (a path constraint whose backend kept no path).
     notes: list = field(default_factory=list)

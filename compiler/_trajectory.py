@@ -36,7 +36,7 @@ from skelcsp.schemas.load import Located, validate
 from skelcsp.schemas.robot import RobotDescription
 from skelcsp.schemas.scene import Scene
 
-__all__ = ["Trajectory", "build_trajectories", "hand_configurations", "timestamps", "trajectory_document",
+__all__ = ["Trajectory", "build_trajectories", "hand_configurations", "path_notes", "timestamps", "trajectory_document",
            "read_trajectories", "WAYPOINT_STEP", "FORMAT", "VERSION", "BASE_JOINTS", "TRAJECTORY_SCHEMA"]
 
 #: The largest change of any coordinate between two consecutive waypoints, m or rad.
@@ -217,13 +217,35 @@ def _held_poses(backend, scene: Scene, robots, world: World, robot: str, base: P
     return out
 
 
-def build_trajectories(compiled, solution: dict, memo, backend, *, step: float = WAYPOINT_STEP,
-                       notes_only: bool = False) -> tuple[list[Trajectory], list[str]]:
+def _path_verdicts(compiled, solution: dict, memo):
+    """Each path constraint of the solution, in skeleton order, with its constraint and
+    the verdict ``memo`` holds for it, and whether that verdict kept a path."""
+    model = compiled.model
+    for spec in model.constraints:
+        if spec.kind != "path":
+            continue
+        constraint = PredicateConstraint(spec, model, memo)
+        verdict = constraint.known(solution)
+        yield spec, constraint, verdict, verdict is not None and verdict.holds and bool(verdict.path)
+
+
+def path_notes(compiled, solution: dict, memo) -> list[str]:
+    """A note for each path constraint of the solution whose backend kept no path (one
+    that returns no paths): what :func:`build_trajectories` notes, without building
+    anything."""
+    return [_no_path(spec) for spec, _, _, kept in _path_verdicts(compiled, solution, memo) if not kept]
+
+
+def _no_path(spec) -> str:
+    return f"{spec.label}: the backend kept no path"
+
+
+def build_trajectories(compiled, solution: dict, memo, backend, *,
+                       step: float = WAYPOINT_STEP) -> tuple[list[Trajectory], list[str]]:
     """The trajectories of a solution's path constraints in skeleton order, from the
     verdicts ``memo`` holds (nothing is asked of the backend but forward kinematics,
     ``hand_pose_at``, for held objects, when it offers it); and notes on the path
-    constraints that have none (a backend that returns no paths). ``notes_only``: the
-    notes alone, no trajectory built."""
+    constraints that have none (:func:`path_notes`)."""
     model = compiled.model
     catalogue = compiled.domain.catalogue.predicates
     # Looked up on the class: a backend answering every hook through __getattr__ offers
@@ -231,15 +253,9 @@ def build_trajectories(compiled, solution: dict, memo, backend, *, step: float =
     fk = backend if callable(getattr(type(backend), "hand_pose_at", None)) else None
     speeds: dict = {}
     out, notes = [], []
-    for spec in model.constraints:
-        if spec.kind != "path":
-            continue
-        constraint = PredicateConstraint(spec, model, memo)
-        verdict = constraint.known(solution)
-        if verdict is None or not verdict.holds or not verdict.path:
-            notes.append(f"{spec.label}: the backend kept no path")
-            continue
-        if notes_only:
+    for spec, constraint, verdict, kept in _path_verdicts(compiled, solution, memo):
+        if not kept:
+            notes.append(_no_path(spec))
             continue
         types = catalogue[spec.predicate].args
         args = constraint.arguments(solution)

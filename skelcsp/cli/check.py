@@ -69,8 +69,7 @@ def _check(args) -> int:
     with stdout_to_stderr(args.json):
         with open_backend(args.backend, compiled.scene, compiled.model.robots, seed=args.seed,
                           **extra) as backend, progress_line(args.quiet) as progress:
-            result = check(compiled, backend, options, progress=progress,
-                           trajectories=bool(args.png or args.trajectories))
+            result = check(compiled, backend, options, progress=progress, trajectories=bool(args.trajectories))
         if args.png:
             from skelcsp.pictures.render import render_result
 

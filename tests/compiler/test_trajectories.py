@@ -112,6 +112,8 @@ def test_a_backend_without_paths_checks_skeletons_and_says_what_it_did_not_keep(
     assert result.status == "feasible" and result.trajectories == []
     assert len(result.notes) == sum(c.kind == "path" for c in compiled.model.constraints)
     assert all("kept no path" in n for n in result.notes)
+    # The same notes from a check that builds no trajectories.
+    assert check(compiled, FakeBackend(compiled.scene, None), trajectories=False).notes == result.notes
 
 
 def test_verdict_equality_is_the_judgement_whatever_proved_it():
