@@ -1,7 +1,8 @@
 """The ``skelcsp`` command: one module per command group, each with ``register(sub)``.
 
 Exit codes: 0 feasible (or success), 1 infeasible, 2 bad input, 3 timeout, 70 an internal
-error (a bug of skelcsp's), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM). Whatever
+error (a bug of skelcsp's), 74 a read or write the system refused (a full disk), 130
+interrupted (Ctrl-C), 143 terminated (SIGTERM). Whatever
 the input, the command ends with one of them and a message, never a traceback; set
 ``SKELCSP_DEBUG=1`` to see the traceback of an internal error. Command modules import
 their heavy dependencies lazily, so ``skelcsp --help`` starts fast.
@@ -21,7 +22,7 @@ import threading
 import time
 import traceback
 
-from skelcsp.cli._common import (EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_TERMINATED,
+from skelcsp.cli._common import (EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_IO, EXIT_TERMINATED,
                                  EXIT_TIMEOUT)
 from skelcsp.schemas import deadline
 from skelcsp.schemas.errors import InputError, PluginError, SkelcspError, printable
@@ -112,9 +113,20 @@ def _exit(code: int) -> None:
     try:
         sys.stdout.flush()
         sys.stderr.flush()
-    except OSError:   # a closed pipe: the interpreter's exit tells it as it always has
+    except BrokenPipeError:   # a closed pipe: the interpreter's exit tells it as it always has
         sys.exit(code)
+    except OSError as exc:   # the output's last block did not fit (a full disk)
+        _tell_io_error(exc, "writing the output")
+        os._exit(EXIT_IO)
     os._exit(code)
+
+
+def _tell_io_error(exc: OSError, doing: str | None = None) -> None:
+    what = " ".join(filter(None, ["skelcsp: input/output error", doing, f"({exc.filename})" if exc.filename else ""]))
+    try:
+        print(f"{what}: {exc.strerror or exc}", file=sys.stderr, flush=True)
+    except OSError:   # stderr refused too: the exit code is all that is left to tell it
+        pass
 
 
 def _command(argv: list[str] | None, ends_process: bool) -> int:
@@ -179,6 +191,15 @@ def _main(parser: argparse.ArgumentParser, argv: list[str], started: float) -> i
     except KeyboardInterrupt:
         print("skelcsp: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except OSError as exc:   # the system's refusal, not a bug: input files are read as InputError
+        _tell_io_error(exc)
+        try:
+            sys.stdout.flush()
+        except OSError:
+            # What stdout holds cannot be written: dropped, so that the exit's flush
+            # does not fail a second time.
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_IO
     except Exception as exc:   # a bug of ours, whatever the input: say so in one line
         if os.environ.get("SKELCSP_DEBUG"):
             traceback.print_exc()

@@ -7,7 +7,7 @@ import math
 
 from skelcsp.schemas.limits import MAX_TIMEOUT
 
-__all__ = ["EXIT_OK", "EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_TIMEOUT", "EXIT_INTERNAL",
+__all__ = ["EXIT_OK", "EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_TIMEOUT", "EXIT_INTERNAL", "EXIT_IO",
            "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_BY_STATUS", "add_inputs", "add_solver",
            "add_timeout", "file_name", "seconds", "count", "solver_options", "add_backend_options",
            "backend_options", "print_result"]
@@ -16,6 +16,8 @@ __all__ = ["EXIT_OK", "EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_TIMEOUT", "EXIT_INT
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_TIMEOUT = 0, 1, 2, 3
 #: A bug of skelcsp's (sysexits' EX_SOFTWARE), Ctrl-C and SIGTERM (128 + the signal).
 EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_TERMINATED = 70, 130, 143
+#: The system refused a read or write (a full disk, a vanished terminal; sysexits' EX_IOERR).
+EXIT_IO = 74
 EXIT_BY_STATUS = {"feasible": EXIT_OK, "infeasible": EXIT_INFEASIBLE, "timeout": EXIT_TIMEOUT}
 
 

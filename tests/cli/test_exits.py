@@ -33,6 +33,17 @@ def test_an_internal_error_is_one_line_naming_the_issue_tracker(monkeypatch, cap
     assert "the skelcsp issue tracker" in err
 
 
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full, a device that is always full")
+@pytest.mark.parametrize("args", [["backends"], ["check", "--json"]])
+def test_output_the_system_refuses_exits_74_in_one_line(args):
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "skelcsp", *args], stdout=full, stderr=subprocess.PIPE,
+                              text=True, timeout=600)
+    ours = [line for line in proc.stderr.splitlines() if line.startswith("skelcsp:")]
+    assert (proc.returncode, ours) == (74, ["skelcsp: input/output error: No space left on device"])
+    assert "Traceback" not in proc.stderr
+
+
 def test_skelcsp_debug_shows_the_traceback(monkeypatch, capsys):
     monkeypatch.setattr(check_command, "_compile", boom(MemoryError()))
     monkeypatch.setenv("SKELCSP_DEBUG", "1")
