@@ -39,6 +39,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from skelcsp.batch.worker import one_blas_thread  # noqa: E402
 from tests.fuzz.generate import WEIGHTS, Case, case  # noqa: E402
 from tests.fuzz.run import bound_of, run_in_process, run_subprocess, verdict  # noqa: E402
 
@@ -74,9 +75,11 @@ def _worker(fd: int) -> int:
 class _Worker:
     def __init__(self):
         read, write = os.pipe()
+        with one_blas_thread():   # a worker per core, as the batch engine's: one BLAS thread each
+            env = {**os.environ, "PYTHONPATH": str(ROOT)}
         self.proc = subprocess.Popen([sys.executable, __file__, "--worker", str(write)], stdin=subprocess.PIPE,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, text=True,
-                                     pass_fds=(write,), env={**os.environ, "PYTHONPATH": str(ROOT)})
+                                     pass_fds=(write,), env=env)
         os.close(write)
         self.answers = os.fdopen(read, "r")
         self.done = 0
