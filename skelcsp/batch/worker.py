@@ -208,10 +208,10 @@ class Worker:
 #: workers, though a check's matrices (6x6 IK steps) never use them.
 BLAS_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
-# Blocks of one_blas_thread running in this process, and the variables they set.
+# Blocks of one_blas_thread running in this process, and whether the first one set them.
 _blas_lock = threading.Lock()
 _blas_blocks = 0
-_blas_set: list[str] = []
+_blas_added = False
 
 
 @contextlib.contextmanager
@@ -222,22 +222,22 @@ def one_blas_thread():
     imports skelcsp) before any code of its own runs, so the environment it starts with
     is what decides its BLAS threads. Blocks may overlap (two runs at once): the
     variables go when the last one ends, and only those still at 1."""
-    global _blas_blocks
+    global _blas_blocks, _blas_added
     with _blas_lock:
-        if _blas_blocks == 0 and not any(var in os.environ for var in BLAS_THREAD_VARIABLES):
-            os.environ.update(dict.fromkeys(BLAS_THREAD_VARIABLES, "1"))
-            _blas_set[:] = BLAS_THREAD_VARIABLES
+        if _blas_blocks == 0:
+            _blas_added = not any(var in os.environ for var in BLAS_THREAD_VARIABLES)
+            if _blas_added:
+                os.environ.update(dict.fromkeys(BLAS_THREAD_VARIABLES, "1"))
         _blas_blocks += 1
     try:
         yield
     finally:
         with _blas_lock:
             _blas_blocks -= 1
-            if _blas_blocks == 0:
-                for var in _blas_set:
+            if _blas_blocks == 0 and _blas_added:
+                for var in BLAS_THREAD_VARIABLES:
                     if os.environ.get(var) == "1":
                         del os.environ[var]
-                _blas_set.clear()
 
 
 def prepare_process() -> None:

@@ -121,6 +121,12 @@ def _exit(code: int) -> None:
     os._exit(code)
 
 
+def _discard_stdout() -> None:
+    """Point stdout at devnull: what it holds cannot be written, and the exit's flush must
+    not fail a second time."""
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+
+
 def _tell_io_error(exc: OSError, doing: str | None = None) -> None:
     what = " ".join(filter(None, ["skelcsp: input/output error", doing, f"({exc.filename})" if exc.filename else ""]))
     try:
@@ -172,9 +178,8 @@ def _main(parser: argparse.ArgumentParser, argv: list[str], started: float) -> i
         with _sigterm_raises(), deadline.limit(seconds, start=started):
             return args.run(args)
     except BrokenPipeError:
-        # `skelcsp ... | head` closed the pipe: not an error of ours. Point stdout at
-        # devnull so the interpreter's final flush does not raise again.
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        # `skelcsp ... | head` closed the pipe: not an error of ours.
+        _discard_stdout()
         return 0
     except InputError as exc:
         print("skelcsp: " + "\n".join(exc.report(SHOWN_PROBLEMS)), file=sys.stderr)
@@ -196,9 +201,7 @@ def _main(parser: argparse.ArgumentParser, argv: list[str], started: float) -> i
         try:
             sys.stdout.flush()
         except OSError:
-            # What stdout holds cannot be written: dropped, so that the exit's flush
-            # does not fail a second time.
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            _discard_stdout()
         return EXIT_IO
     except Exception as exc:   # a bug of ours, whatever the input: say so in one line
         if os.environ.get("SKELCSP_DEBUG"):
